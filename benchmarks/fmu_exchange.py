@@ -1,8 +1,12 @@
-"""Benchmark: cost of the per-step value exchange with the controller FMU (900 voltages).
+"""Benchmark: what one control step of the controller FMU costs through Python (30 x 30).
 
-Compares, per control step of one instance: the master's exchange (reused ctypes buffers: set
-y, y_time; get r_hat and V), fmpy's convenience calls (setReal/getReal with Python lists), and
-doStep; then the share of the exchange in a full `simulate_fmu_loop` run of UE1.
+Compares, per step of one instance, the same sequence (a fix every 100 steps; set y, y_time;
+get r_hat and V; doStep):
+- the master's step (``ControllerFMU.step``: bare ctypes functions with bound arguments, the
+  fix set only when it changed, r_hat and V read in one call), and
+- fmpy's convenience calls (``setReal``/``getReal`` or ``setFloat64``/``getFloat64`` with Python
+  lists, ``doStep``), every call converting and checking its arguments;
+then a whole UE1 run through ``simulate_fmu_loop``.
 Usage: python benchmarks/fmu_exchange.py [--fmi 2|3] [--steps N]
 """
 
@@ -18,13 +22,22 @@ from controller.fmu import fmu_path
 from cosim.master import ControllerFMU, simulate_fmu_loop
 from cosim.scenarios import load_scenario
 
+T = 1e-3
 
-def per_step(fn, steps, repeat=5):
-    runs = []
+
+def fix(k):
+    """The UE1-like fix held at step k (as ``ris-cosim bench`` and ``fmu_bench`` use)."""
+    held = k // 100 * 100
+    return [10.0 + 0.02 * held, 50.0 - 2e-6 * held * held, -30.0], held * T
+
+
+def per_step_us(step, steps, repeat=5):
+    runs, k = [], 0
     for _ in range(repeat):
         start = time.perf_counter()
-        for k in range(steps):
-            fn(k)
+        for k in range(k, k + steps):
+            step(k)
+        k += 1
         runs.append((time.perf_counter() - start) / steps)
     return statistics.median(runs) * 1e6
 
@@ -39,44 +52,37 @@ def main():
     tmp = tempfile.mkdtemp()
     try:
         extract(str(path), tmp)
-        inst = ControllerFMU(tmp, md, {"mode": "opa"}, name="bench")
-        T = 1e-3
-        t_now = [0.0]
+        ours = ControllerFMU(tmp, md, {"mode": "opa"}, name="master")
+        lists = ControllerFMU(tmp, md, {"mode": "opa"}, name="lists")
+        f = lists.fmu
+        vr_in = lists._fix.vr.tolist()
+        vr_out = lists._outputs.vr.tolist()
+        n_out = len(lists._outputs.values)
 
-        f = inst.fmu
-        get_name = "fmi3GetFloat64" if inst.fmi3 else "fmi2GetReal"
-        get_list = f.getFloat64 if inst.fmi3 else f.getReal
-        vr_r, vr_V = inst._r_hat.vr.tolist(), inst._V.vr.tolist()
-        inst.exchange([1.0, 2.0, 3.0], 0.0)            # evaluated once; the gets below only copy
+        def master_step(k):
+            y, y_time = fix(k)
+            ours.step(y, y_time, k * T, (k + 1) * T - k * T)
 
-        def get_buffers(k):
-            inst._call(get_name, inst._r_hat, 3)
-            inst._call(get_name, inst._V, inst.size)
-
-        def get_lists(k):
-            if inst.fmi3:
-                get_list(vr_r, 3), get_list(vr_V, inst.size)
+        def fmpy_step(k):
+            y, y_time = fix(k)
+            if lists.fmi3:
+                f.setFloat64(vr_in, y + [y_time])
+                f.getFloat64(vr_out, n_out)
             else:
-                get_list(vr_r), get_list(vr_V)
+                f.setReal(vr_in, y + [y_time])
+                f.getReal(vr_out)
+            f.doStep(k * T, (k + 1) * T - k * T)
 
-        def full_step(k):
-            inst.exchange([1.0 + k * 1e-3, 2.0, 3.0], (k // 100) * 100 * T)
-            inst.do_step(t_now[0], T)
-            t_now[0] += T
-
-        print(f"controller FMU (FMI {args.fmi}, 30 x 30), microseconds per control step:")
-        print(f"  get r_hat + V (903 values), reused buffers : {per_step(get_buffers, args.steps):8.1f}")
-        print(f"  get r_hat + V (903 values), fmpy lists     : {per_step(get_lists, args.steps):8.1f}")
-        print(f"  full step: set y, y_time; get; doStep      : {per_step(full_step, args.steps):8.1f}"
-              "  (includes the controller's evaluation)")
-        inst.close()
+        print(f"controller FMU (FMI {args.fmi}, 30 x 30), microseconds per control step "
+              "(set y, y_time; get r_hat + 900 V; doStep; includes the controller's evaluation):")
+        print(f"  master step (bare calls, bound arguments): {per_step_us(master_step, args.steps):8.2f}")
+        print(f"  fmpy convenience calls with lists         : {per_step_us(fmpy_step, args.steps):8.2f}")
+        ours.close()
+        lists.close()
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    sc = load_scenario("ue1", profile="paper-fit")
-    res = simulate_fmu_loop(sc, fmi_version=args.fmi)
-    share = res.extra["exchange_s"] / res.wall_s
-    print(f"UE1 paper-fit, 1.5 s, 3 FMU instances + plant blocks: {res.wall_s:.2f} s wall, "
-          f"exchange {res.extra['exchange_s']:.3f} s ({100 * share:.1f} %)")
+    res = simulate_fmu_loop(load_scenario("ue1", profile="paper-fit"), fmi_version=args.fmi)
+    print(f"UE1 paper-fit, 1.5 s, 3 FMU instances + plant blocks: {res.wall_s:.2f} s wall")
 
 
 if __name__ == "__main__":

@@ -48,4 +48,5 @@ HORIZON = 1.0                        # s: longest look-ahead (the FMU's default 
 
 # LUT
 LUT_BINS = 4096                      # uniform phase bins over [-pi, pi)
+LUT_MAX_BINS = 2**24                 # larger tables are rejected (the FMU indexes bins as int32)
 LUT_VOLTAGE_SAMPLES = 12001          # Gamma(V) samples over [V_MIN, V_MAX] used to build it

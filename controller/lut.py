@@ -78,6 +78,8 @@ class PhaseLUT:
         v = np.asarray(voltages, dtype=float)
         if v.ndim != 1 or len(v) < 2 or not np.all(np.isfinite(v)) or np.any(v < 0):
             raise ValueError("LUT voltages must be a 1-D array of >= 2 finite, non-negative values")
+        if len(v) > k.LUT_MAX_BINS:
+            raise ValueError(f"LUT has {len(v)} bins, more than {k.LUT_MAX_BINS}")
         self.voltages = v
         self.bins = len(v)
         self._scale = self.bins / k.TWO_PI

@@ -30,6 +30,7 @@ from controller.fmu import fmu_path
 SIZES = ((10, 10), (30, 30), (100, 100))
 BENCH_BINARY = Path(__file__).parent / "native" / "fmu_bench"
 PEER_SOURCE = Path(__file__).parent / "peer" / "ris_controller_py.py"
+PEER_SIZE_LINE = "SIZE = 30"   # in PEER_SOURCE; replaced to build the peer for each size
 
 
 def _median_time(fn, repeat):
@@ -42,7 +43,7 @@ def _median_time(fn, repeat):
 
 
 def _fmpy_step_us(unzipdir, model, M, N, steps, repeat):
-    """Per-step time of one FMU instance driven by the master's buffered exchange."""
+    """Per-step time of one FMU instance driven by the master's step."""
     from .master import ControllerFMU
     params = {"mode": "opa"}
     if model.fmiVersion.startswith("3"):
@@ -56,14 +57,16 @@ def _fmpy_step_us(unzipdir, model, M, N, steps, repeat):
 
 def _loop_step_us(inst, steps, repeat, T=1e-3):
     """Median microseconds per control step of ``inst`` (a ControllerFMU) in the fmpy loop:
-    a UE1-like fix every 100 steps, exchange, doStep to exactly (k + 1) T."""
+    a UE1-like fix every 100 steps (held in between, as the localizer holds it; the same
+    sequence as ``fmu_bench``), set, get, doStep to exactly (k + 1) T."""
     state = {"k": 0}
 
     def run():
         for _ in range(steps):
             k = state["k"]
-            inst.exchange((10.0 + 0.02 * k * T, 50.0, -30.0), (k // 100) * 100 * T)
-            inst.do_step(k * T, (k + 1) * T - k * T)
+            fix = k // 100 * 100
+            inst.step((10.0 + 0.02 * fix, 50.0 - 2e-6 * fix * fix, -30.0), fix * T, k * T,
+                      (k + 1) * T - k * T)
             state["k"] = k + 1
     return _median_time(run, repeat) / steps * 1e6
 
@@ -76,27 +79,45 @@ def _c_step_us(unzipdir, M, N, steps, repeat):
     return json.loads(out.stdout)
 
 
-def _peer_step_us(steps, repeat):
-    """The pythonfmu peer stepped by the same fmpy loop (FMI 2, 30 x 30), or None."""
-    try:
-        import pythonfmu  # noqa: F401
-    except ImportError:
-        return None, "pythonfmu not installed (pip install pythonfmu)"
+def _peer_in_process(M, steps, repeat):
+    """Build the pythonfmu peer for an M x M RIS and time it in the fmpy loop (us per step)."""
     from .master import ControllerFMU
+    source = PEER_SOURCE.read_text()
+    if PEER_SIZE_LINE not in source:
+        raise RuntimeError(f"{PEER_SOURCE} has no line '{PEER_SIZE_LINE}'")
     work = tempfile.mkdtemp(prefix="ris-peer-")
     try:
-        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(PEER_SOURCE), "-d",
+        script = Path(work) / PEER_SOURCE.name
+        script.write_text(source.replace(PEER_SIZE_LINE, f"SIZE = {M}"))
+        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d",
                         work], check=True, capture_output=True)
         path = next(Path(work).glob("*.fmu"))
         model = read_model_description(str(path))
         unzip = os.path.join(work, "unzip")
         extract(str(path), unzip)
-        inst = ControllerFMU(unzip, model, {}, name="peer")
-        us = _loop_step_us(inst, steps, repeat)
-        inst.close()
-        return us, None
+        inst = ControllerFMU(unzip, model, {"M": M, "N": M}, name="peer")
+        try:
+            return _loop_step_us(inst, steps, repeat)
+        finally:
+            inst.close()
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def _peer_step_us(M, steps, repeat):
+    """The pythonfmu peer (FMI 2, M x M) stepped by the same fmpy loop, in a fresh interpreter
+    (pythonfmu hosts one version of a model class per process); (us, None) or (None, why)."""
+    try:
+        import pythonfmu  # noqa: F401
+    except ImportError:
+        return None, "pythonfmu not installed (pip install \".[bench]\"): no peer baseline"
+    code = (f"from cosim.bench import _peer_in_process\n"
+            f"print('PEER', _peer_in_process({M}, {steps}, {repeat}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    lines = [line for line in out.stdout.splitlines() if line.startswith("PEER")]
+    if out.returncode or not lines:
+        return None, f"peer {M} x {M} failed: {(out.stderr.strip().splitlines() or ['?'])[-1]}"
+    return float(lines[0].split()[1]), None
 
 
 def _subprocess_peak(code):
@@ -155,12 +176,25 @@ def run_benchmarks(repeat=5, quick=False):
         shutil.rmtree(work, ignore_errors=True)
     if not BENCH_BINARY.exists():
         results["notes"].append(f"C benchmark driver {BENCH_BINARY} not built: no C timings")
-    peer, why = _peer_step_us(max(20, steps // 10), repeat)
-    ours = next(r["fmpy_us"] for r in results["fmu_step"] if r["M"] == 30)
-    results["peer"] = {"pythonfmu_us": peer, "ours_fmpy_us": ours,
-                       "ratio": None if peer is None else peer / ours}
-    if why:
-        results["notes"].append(why)
+    fmu2 = fmu_path(2)
+    work = tempfile.mkdtemp(prefix="ris-bench-")
+    try:
+        extract(str(fmu2), work)
+        ours2 = _fmpy_step_us(work, read_model_description(str(fmu2)), 30, 30, steps, repeat)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    results["peer"] = []
+    for row in results["fmu_step"]:
+        M = row["M"]
+        peer, why = _peer_step_us(M, max(50, steps // 10 * 900 // (M * M)), repeat)
+        entry = {"M": M, "N": M, "pythonfmu_us": peer, "ours_fmpy_us": row["fmpy_us"],
+                 "ratio": None if peer is None else peer / row["fmpy_us"]}
+        if M == 30:   # the peer is an FMI 2 FMU: also against ours in FMI 2 (30 x 30 only)
+            entry.update(ours_fmi2_us=ours2, ratio_fmi2=None if peer is None else peer / ours2)
+        results["peer"].append(entry)
+        if why:
+            results["notes"].append(why)
+            break
     from .master import simulate_fmu_loop
     from .scenarios import load_scenario
     ue1 = load_scenario("ue1", profile="paper-fit")
@@ -198,11 +232,15 @@ def table(results):
         c = f"{r['c_us']:9.2f} {r['c_ns_per_cell']:10.2f}" if r.get("c_us") else f"{'-':>9} {'-':>10}"
         lines.append(f"  {r['M']:>4} x {r['N']:<3} {c} {r['fmpy_us']:9.2f} "
                      f"{r['fmpy_ns_per_cell']:12.2f} {r['memory_kib_per_instance']:13.1f}")
-    p = results["peer"]
-    if p["pythonfmu_us"] is not None:
-        lines.append(f"peer (pythonfmu, Python reference, 30 x 30) via the same fmpy loop: "
-                     f"{p['pythonfmu_us']:.1f} us/step; ours {p['ours_fmpy_us']:.2f} us/step: "
-                     f"{p['ratio']:.0f}x")
+    lines.append("peer: the Python reference as a pythonfmu FMU (FMI 2), stepped by the same "
+                 "fmpy loop; ours (FMI 3) and the ratio:")
+    for p in results["peer"]:
+        if p["pythonfmu_us"] is not None:
+            line = (f"  {p['M']:>4} x {p['N']:<3} peer {p['pythonfmu_us']:8.1f} us/step, ours "
+                    f"{p['ours_fmpy_us']:6.2f} us/step: {p['ratio']:4.0f}x")
+            if "ours_fmi2_us" in p:
+                line += f" (ours in FMI 2: {p['ours_fmi2_us']:.2f} us/step, {p['ratio_fmi2']:.0f}x)"
+            lines.append(line)
     lines.append(f"ris-cosim run ue1 (FMU engine, 4 modes, 1.5 s simulated): "
                  f"{results['ue1_fmu_run_s']:.2f} s in the master, {results['ue1_cli_s']:.2f} s "
                  "for the whole command (start-up, plots)")

@@ -8,17 +8,22 @@ One pass per realisation steps, at every control period T and in this order:
 3. per mode, the delay line and the backscatter block: the power at the true UE position.
 
 That is the reference loop's order (``cosim.reference``), so the same fixes give the same
-powers. The 900-value exchange uses value-reference and value buffers built once per instance
-and passed to the FMI functions directly (no per-step list conversion).
+powers. A step costs three FMI calls at most (set the fix, get r_hat and V in one call, doStep),
+made through the FMU's C functions with arguments built once per instance: fmpy's wrappers
+convert and check every argument on every call, which cost several times the controller's own
+work at 30 x 30. Inputs keep their values between steps (FMI 2 and 3), so a fix is set only when
+it changed.
 """
 
 import shutil
 import tempfile
 import time
-from ctypes import POINTER, c_double, c_uint32
+from functools import partial
+from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint32, c_void_p
 
 import numpy as np
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
@@ -29,13 +34,14 @@ from .reference import Result, build_loop, check_schemes, loss_windows, losses_d
 
 
 class _Buffer:
-    """Value references and values of one FMU variable group, as ctypes-ready numpy arrays."""
+    """Value references and values of one FMU variable group, as ctypes-ready arrays."""
 
-    def __init__(self, vrs, n_values=None):
+    def __init__(self, vrs, n_values):
         self.vr = np.ascontiguousarray(vrs, dtype=np.uint32)
-        self.values = np.zeros(n_values if n_values is not None else len(self.vr))
+        self.values = np.zeros(n_values)
         self.vr_ptr = self.vr.ctypes.data_as(POINTER(c_uint32))
         self.ptr = self.values.ctypes.data_as(POINTER(c_double))
+        self.nvr, self.n_values = c_size_t(len(self.vr)), c_size_t(n_values)
 
 
 class ControllerFMU:
@@ -51,6 +57,11 @@ class ControllerFMU:
         ``M``, ``N``; only the ones given are set.
     name : str
         Instance name.
+
+    The per-step path is :meth:`step`; it calls the FMU's C functions with arguments bound once
+    (``functools.partial`` over new ctypes function objects: fmpy keeps its own, with their
+    per-call conversion and checks, for everything else), and raises ``FMICallException`` for
+    a status above Warning, as fmpy does.
     """
 
     def __init__(self, unzipdir, model, parameters, name="controller", start_time=0.0):
@@ -72,9 +83,32 @@ class ControllerFMU:
         self._set_parameters(parameters)
         self.fmu.exitInitializationMode()
         self._fix = _Buffer(self._refs("y", 3) + self._refs("y_time", 1), 4)
-        self._r_hat = _Buffer(self._refs("r_hat", 3), 3)
-        self._V = _Buffer(self._refs("V", self.size), self.size)
-        self.exchange_s = 0.0       # time spent setting fixes and reading settings
+        self._outputs = _Buffer(self._refs("r_hat", 3) + self._refs("V", self.size), 3 + self.size)
+        self._r_hat, self._V = self._outputs.values[:3], self._outputs.values[3:]
+        self._bind_step_calls()
+        self._last_fix = None
+
+    def _bind_step_calls(self):
+        prefix, real = ("fmi3", "Float64") if self.fmi3 else ("fmi2", "Real")
+        self._names = (f"{prefix}Set{real}", f"{prefix}Get{real}", f"{prefix}DoStep")
+        functions = [self.fmu.dll[name] for name in self._names]   # new objects, not fmpy's
+        for f in functions:
+            f.argtypes, f.restype = None, c_int
+        set_, get, step = functions
+        c, fix, out = c_void_p(self.fmu.component), self._fix, self._outputs
+        n_fix, n_out = ((fix.n_values,), (out.n_values,)) if self.fmi3 else ((), ())
+        self._set = partial(set_, c, fix.vr_ptr, fix.nvr, fix.ptr, *n_fix)
+        self._get = partial(get, c, out.vr_ptr, out.nvr, out.ptr, *n_out)
+        self._t, self._h = c_double(), c_double()
+        if self.fmi3:   # noSetFMUStatePriorToCurrentPoint; then the four output arguments
+            self._step_out = [c_bool(), c_bool(), c_bool(), c_double()]
+            self._step = partial(step, c, self._t, self._h, c_bool(True),
+                                 *(byref(v) for v in self._step_out))
+        else:
+            self._step = partial(step, c, self._t, self._h, c_int(1))
+
+    def _failed(self, index, status):
+        raise FMICallException(function=self._names[index], status=status)
 
     def _refs(self, name, count):
         """Value references of a scalar or FMI 3 array variable, or of the FMI 2 scalars
@@ -114,31 +148,28 @@ class ControllerFMU:
         if "r_tx" in p:
             self._set_real("r_tx", [float(x) for x in p["r_tx"]])
 
-    def _call(self, fname, buf, n_values):
-        f = getattr(self.fmu, fname)
-        if self.fmi3:
-            f(self.fmu.component, buf.vr_ptr, len(buf.vr), buf.ptr, n_values)
-        else:
-            f(self.fmu.component, buf.vr_ptr, len(buf.vr), buf.ptr)
+    def step(self, y, y_time, t, h):
+        """One control step: set ``y`` (3,) m and ``y_time`` s, read the setting valid at the
+        current time ``t``, then ``doStep(t, h)``.
 
-    def exchange(self, y, y_time):
-        """Set ``y`` (3,) m and ``y_time`` s, then read the setting valid at the current time.
-
-        Returns (r_hat (3,) m, V (M*N,) V): views into buffers reused by the next call.
+        Returns (r_hat (3,) m, V (M*N,) V): views into a buffer the next call overwrites.
         """
-        start = time.perf_counter()
-        self._fix.values[:3] = y
-        self._fix.values[3] = y_time
-        self._call("fmi3SetFloat64" if self.fmi3 else "fmi2SetReal", self._fix, 4)
-        get = "fmi3GetFloat64" if self.fmi3 else "fmi2GetReal"
-        self._call(get, self._r_hat, 3)
-        self._call(get, self._V, self.size)
-        self.exchange_s += time.perf_counter() - start
-        return self._r_hat.values, self._V.values
-
-    def do_step(self, t, h):
-        """Advance the instance from communication point ``t`` by ``h`` (s)."""
-        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        y = y.tolist() if isinstance(y, np.ndarray) else y
+        fix = (y[0], y[1], y[2], y_time)
+        if fix != self._last_fix:   # FMU inputs keep their values and are screened at every step
+            self._fix.values[:] = fix
+            status = self._set()
+            if status > 1:
+                self._failed(0, status)
+            self._last_fix = fix
+        status = self._get()
+        if status > 1:
+            self._failed(1, status)
+        self._t.value, self._h.value = t, h
+        status = self._step()
+        if status > 1:
+            self._failed(2, status)
+        return self._r_hat, self._V
 
     def close(self):
         """Terminate and free the instance."""
@@ -158,11 +189,10 @@ class FMUController(Block):
         self.output("V", "V", (instance.size,), "varactor voltages")
 
     def step(self, k, t):
-        r_hat, V = self.instance.exchange(self.u("y"), self.u("y_time"))
+        # step to exactly t_{k+1} = (k + 1) T, the next instant the plant blocks use
+        r_hat, V = self.instance.step(self.u("y"), self.u("y_time"), t, (k + 1) * self.T - t)
         self.set_output("r_hat", r_hat)
         self.set_output("V", V)
-        # step to exactly t_{k+1} = (k + 1) T, the next instant the plant blocks use
-        self.instance.do_step(t, (k + 1) * self.T - t)
 
 
 def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_version=2, lut=None,
@@ -185,8 +215,7 @@ def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_vers
     Returns
     -------
     Result
-        As :func:`cosim.reference.simulate`, with ``engine`` 'fmu' and ``extra`` holding
-        ``fmi`` and ``exchange_s`` (time spent in the FMU calls).
+        As :func:`cosim.reference.simulate`, with ``engine`` 'fmu' and ``extra`` holding ``fmi``.
     """
     start = time.perf_counter()
     modes = check_schemes(modes)
@@ -195,7 +224,7 @@ def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_vers
     model = read_model_description(str(path))
     unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
     power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
-    first, exchange = {}, 0.0
+    first = {}
     record = ["ue.p", "localizer.y", "localizer.y_time"] + [f"{m}_backscatter.P" for m in modes] \
         + [f"{m}_controller.r_hat" for m in modes]
     try:
@@ -214,7 +243,6 @@ def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_vers
                 out = system.run(cfg.n_steps, cfg.T, record)
             finally:
                 for inst in instances:
-                    exchange += inst.exchange_s
                     inst.close()
             for m in modes:
                 power[m][r] = out[f"{m}_backscatter.P"]
@@ -230,4 +258,4 @@ def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_vers
     windows = loss_windows(scenario)
     return Result(scenario, modes, power_dbm=power, losses_db=losses_db(power, windows),
                   windows=windows, engine="fmu", wall_s=time.perf_counter() - start,
-                  extra={"fmi": fmi_version, "exchange_s": exchange}, **first)
+                  extra={"fmi": fmi_version}, **first)

@@ -11,6 +11,7 @@ from controller.lut import PhaseLUT
 from controller.predictor import ObserverPredictor
 
 SIZE = 30
+# (ris-cosim bench replaces the line above to build one peer per RIS size)
 
 
 class RISControllerPy(Fmi2Slave):

@@ -32,5 +32,6 @@
 #define MAX_CELLS 4194304              /* M * N */
 #define MAX_COORDINATE 1e6             /* m: larger |y_i| or |r_tx_i| are rejected */
 #define MAX_FREQUENCY 1e15             /* Hz */
+#define LUT_MAX_BINS 16777216          /* 2^24: larger LUT files are rejected */
 
 #endif /* CONSTANTS_H */

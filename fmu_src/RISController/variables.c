@@ -42,13 +42,11 @@ static bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variabl
     }
 }
 
-/* FMI 3: vr names a whole variable; FMI 2: vr names one element of an array. The arrays'
+/* FMI 2 element vr: the array holding it and the element's offset in that array. The arrays'
    value references ascend and do not overlap, so only the last base <= vr can hold vr. */
-bool findFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
+static bool findElement(ModelInstance *comp, ValueReference vr, Float64Variable *var,
+                        size_t *offset) {
     size_t i = sizeof(float64Arrays) / sizeof(float64Arrays[0]);
-    if (comp->fmiVersion == FMIVersion3) {
-        return lookupFloat64(comp, vr, var);
-    }
     while (i > 0 && float64Arrays[i - 1] > vr) {
         i--;
     }
@@ -56,8 +54,21 @@ bool findFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
         || vr - float64Arrays[i - 1] >= var->length) {
         return false;
     }
+    *offset = vr - float64Arrays[i - 1];
+    return true;
+}
+
+/* FMI 3: vr names a whole variable; FMI 2: vr names one element of an array. */
+bool findFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
+    size_t offset;
+    if (comp->fmiVersion == FMIVersion3) {
+        return lookupFloat64(comp, vr, var);
+    }
+    if (!findElement(comp, vr, var, &offset)) {
+        return false;
+    }
     if (var->data) {
-        var->data += vr - float64Arrays[i - 1];
+        var->data += offset;
     }
     var->length = 1;
     return true;
@@ -110,6 +121,35 @@ Status getFloat64(ModelInstance *comp, ValueReference vr, double values[], size_
     }
     memcpy(values + *index, var.data, var.length * sizeof(double));
     *index += var.length;
+    return status;
+}
+
+/* FMI 2 getReal: value references that follow each other inside one array (V[1,1] ..
+   V[30,30] as a master asks for them) are copied in one go instead of one look-up each. */
+Status getFloat64Elements(ModelInstance *comp, const ValueReference vr[], size_t nvr,
+                          double values[]) {
+    Status status = OK;
+
+    for (size_t i = 0, run; i < nvr; i += run) {
+        Float64Variable var;
+        size_t offset;
+        if (!findElement(comp, vr[i], &var, &offset)) {
+            logError(comp, "Get Float64: unknown value reference %u.", vr[i]);
+            return Error;
+        }
+        if (var.kind == KindOutput) {
+            Status s = evaluate(comp);
+            if (s > Warning) {
+                return s;
+            }
+            status = s > status ? s : status;
+            findElement(comp, vr[i], &var, &offset);   /* evaluating may allocate the arrays */
+        }
+        for (run = 1; i + run < nvr && vr[i + run] - vr[i] == run && offset + run < var.length;
+             run++) {
+        }
+        memcpy(values + i, var.data + offset, run * sizeof(double));
+    }
     return status;
 }
 

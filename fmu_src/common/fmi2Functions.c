@@ -200,15 +200,9 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
-    Status status = OK;
     BEGIN_FUNCTION("fmi2GetReal", MASK_GET)
     CHECK_ARRAYS("fmi2GetReal", nvr, vr, value)
-    for (size_t i = 0; i < nvr && status <= Warning; i++) {
-        size_t index = i;
-        Status s = getFloat64(comp, vr[i], value, i + 1, &index);
-        status = s > status ? s : status;
-    }
-    return (fmi2Status)status;
+    return (fmi2Status)getFloat64Elements(comp, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

@@ -86,6 +86,9 @@ Status calculateValues(ModelInstance *comp);
 
 Status getFloat64(ModelInstance *comp, ValueReference vr, double values[], size_t nValues,
                   size_t *index);
+/* FMI 2: the elements vr[0..nvr) at once (consecutive references are copied in runs) */
+Status getFloat64Elements(ModelInstance *comp, const ValueReference vr[], size_t nvr,
+                          double values[]);
 Status setFloat64(ModelInstance *comp, ValueReference vr, const double values[], size_t nValues,
                   size_t *index);
 Status getInt64(ModelInstance *comp, ValueReference vr, int64_t values[], size_t nValues,

@@ -75,3 +75,11 @@ def test_missing_file_is_a_clear_error(tmp_path):
 
 def test_default_file_exists():
     assert DEFAULT_LUT_FILE.exists()
+
+
+def test_more_bins_than_the_fmu_indexes_are_rejected(monkeypatch):
+    from controller import constants
+    monkeypatch.setattr(constants, "LUT_MAX_BINS", 8)
+    PhaseLUT(np.ones(8))
+    with pytest.raises(ValueError, match="9 bins, more than 8"):
+        PhaseLUT(np.ones(9))

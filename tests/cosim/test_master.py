@@ -75,3 +75,41 @@ def test_fmu_command_lists_paths_versions_and_interface(capsys):
     for name in ("y_time", "r_hat", "T_A", "t_d_hat", "T_M", "mode", "lut_file"):
         assert name in out
     assert "V[1..30,1..30]" in out                  # FMI 2 scalars folded into one row
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_master_step_sets_a_fix_only_when_it_changed(fmi, tmp_path):
+    """ControllerFMU.step skips the set call for a held fix (FMU inputs keep their values) but
+    delivers every change, also a bad one (y changed, y_time not), and raises on an error
+    status. The FMU screens its inputs at every evaluation, so a held bad fix stays rejected."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+
+    from cosim.master import ControllerFMU
+    path = _fmu_or_skip(fmi)
+    extract(str(path), str(tmp_path))
+    inst = ControllerFMU(str(tmp_path), read_model_description(str(path)), {"mode": "naive"})
+    sets = []
+    set_call = inst._set
+    inst._set = lambda: sets.append(1) or set_call()
+    valid_vr = [inst._vars["valid"].valueReference]
+
+    def valid():
+        return bool((inst.fmu.getBoolean(valid_vr, 1) if fmi == 3 else inst.fmu.getBoolean(valid_vr))[0])
+
+    T, y = 1e-3, np.array([10.0, 50.0, -30.0])
+    for k in range(5):                              # one fix, held: set once
+        r_hat, V = inst.step(y, 0.0, k * T, T)
+        np.testing.assert_array_equal(r_hat, y)
+    assert len(sets) == 1 and valid()
+    inst.step(y + 1.0, 0.0, 5 * T, T)               # y changed, y_time not: delivered, rejected
+    assert len(sets) == 2 and not valid()
+    inst.step(y + 1.0, 6 * T, 6 * T, T)             # a proper new fix
+    assert len(sets) == 3 and valid()
+    for k in range(7, 10):                          # a bad fix, held: rejected at every step
+        inst.step((np.nan, 0.0, 0.0), 7 * T, k * T, T)
+        assert not valid()
+    assert len(sets) == 4
+    with pytest.raises(FMICallException, match="DoStep"):
+        inst.step(y, 7 * T, 3 * T, T)               # wrong communication point
+    inst.close()

@@ -213,6 +213,28 @@ def test_fmi2_size_is_fixed(controller):
     assert "M is fixed to 30 in the FMI 2 FMU" in error_text(c)
 
 
+def test_fmi2_get_real_reads_any_order_of_elements(controller):
+    """fmi2GetReal copies runs of consecutive value references at once: any order, repeats,
+    gaps and runs that cross from one array into the next must read as element by element."""
+    c = controller(2)
+    t, fix_t, fix_y = trajectory(K=150)
+    c.run(fix_t, fix_y, t)
+    c.set_fix(fix_y[1], fix_t[1])
+    names = [("r_hat", 3), ("v_hat", 3), ("a_hat", 3), ("T_A", 1), ("y_time", 1), ("V", 900)]
+    vrs = sum((c.x.refs(n, k) for n, k in names), [])
+    single = {vr: c.fmu.getReal([vr])[0] for vr in vrs}
+    rng = np.random.default_rng(3)
+    orders = [vrs, vrs[::-1], list(rng.permutation(vrs)), vrs[20:500:3] + vrs[:40] + vrs[30:60],
+              c.x.refs("r_hat") + c.x.refs("v_hat") + c.x.refs("a_hat")]   # 25..33: 3 arrays
+    for order in orders:
+        order = [int(vr) for vr in order]
+        assert c.fmu.getReal(order) == [single[vr] for vr in order]
+    assert len(set(single[vr] for vr in c.x.refs("V"))) > 10
+    with pytest.raises(FMICallException):
+        c.fmu.getReal(c.x.refs("V")[:5] + [99] + c.x.refs("V")[5:9])
+    assert "unknown value reference 99" in error_text(c)
+
+
 def test_fmi2_instantiate_rejects_bad_arguments(extracted):
     x = extracted(2)
     fmu = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=x.dir,
