@@ -6,29 +6,32 @@ organised for throughput:
 * the true-UE channel term a_kc = sqrt(G_t G_r sigma) exp(-j k0 path) / (|r^t| |r^r|) (or the
   paper model's weight times exp(-2 j k0 path)) is computed once per trajectory and shared by
   every scheme and realisation;
-* ``ideal`` is evaluated once per trajectory; a held setting (``naive``) is evaluated once per
-  fix and applied to its run of steps as one matrix-vector product;
-* predicted settings (OPS, OPA, reference predictors) go through a compiled C kernel
-  (``fmu_src/kernels/batch.c``, multi-versioned for AVX2 / AVX-512) that computes the phases in
-  the reference's order and sums the field over the cells;
+* ``ideal`` is evaluated once per trajectory;
+* every scheme's settings go through a compiled C kernel (``fmu_src/kernels/batch.c``,
+  multi-versioned for AVX2 / AVX-512) that computes the phases in the reference's order and
+  sums the field over the cells; a setting held from the previous step (``naive`` between
+  fixes) costs only the sum;
 * realisations run on a thread pool (the kernel releases the GIL).
 """
 
+import contextvars
 import ctypes
+import hashlib
+import threading
 import time
+from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from controller.beamformer import phases
 from controller.lut import PhaseLUT
 from plant.backscatter import dbm
 from plant.delay import delay_steps, delayed_index
 from plant.localizer import sample_fixes
 
-from .reference import (Result, _Plant, _realisation_seeds, check_schemes, loss_windows,
-                        losses_db, predicted_positions)
+from .reference import (_CACHE_CELLS, Result, _Plant, _realisation_seeds, check_schemes,
+                        loss_windows, losses_db, predicted_positions)
 from .scenarios import SCHEMES
 
 KERNEL_FILE = Path(__file__).parent / "native" / "libris_batch.so"
@@ -56,22 +59,52 @@ def _ptr(a):
 
 
 class _Trajectory:
-    """Per-trajectory quantities: a_kc (split in real and imaginary parts) and the ideal sums."""
+    """Per-trajectory quantities: a_kc (split in real and imaginary parts, shared read-only
+    through :func:`_channel_terms`) and the ideal sums."""
 
-    def __init__(self, engine, p):
-        ch, cfg = engine.channel, engine.cfg
-        K, C = len(p), engine.geometry.size
-        self.a_re, self.a_im = np.empty((K, C)), np.empty((K, C))
-        step = max(1, _CHUNK_CELLS // C)
-        for k0 in range(0, K, step):
-            s = slice(k0, k0 + step)
-            terms = ch.terms(p[s])
-            if cfg.power == "coherent":
-                a = terms["amp"] * np.exp(-1j * terms["path"])
-            else:
-                a = terms["weight"] * np.exp(-2j * terms["path"])
-            self.a_re[s], self.a_im[s] = a.real, a.imag
+    def __init__(self, engine, p, keep=False):
+        self.a_re, self.a_im = _channel_terms(engine, p, keep)
         self.ideal = engine.sums(self, p[None])[0]
+
+
+_TERMS_CACHE = OrderedDict()    # key -> (a_re, a_im): the last _TERMS_KEEP trajectories
+_TERMS_KEEP = 2
+_TERMS_LOCK = threading.Lock()
+
+
+def _channel_terms(engine, p, keep):
+    """a_kc of the true positions p (K, 3). With ``keep`` (a deterministic path) they are kept
+    for the next call, so a study that sweeps sigma_n, t_d or the schemes over one path computes
+    them once (read-only arrays; they depend on p, the RIS, r_tx, q and the power model; at most
+    _TERMS_KEEP paths of up to _CACHE_CELLS values each are kept)."""
+    cfg = engine.cfg
+    p = np.ascontiguousarray(p, dtype=float)
+    key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
+           cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power)
+    with _TERMS_LOCK:
+        if key in _TERMS_CACHE:
+            _TERMS_CACHE.move_to_end(key)
+            return _TERMS_CACHE[key]
+    ch = engine.channel
+    K, C = len(p), engine.geometry.size
+    a_re, a_im = np.empty((K, C)), np.empty((K, C))
+    step = max(1, _CHUNK_CELLS // C)
+    for k0 in range(0, K, step):
+        s = slice(k0, k0 + step)
+        terms = ch.terms(p[s])
+        if cfg.power == "coherent":
+            a = terms["amp"] * np.exp(-1j * terms["path"])
+        else:
+            a = terms["weight"] * np.exp(-2j * terms["path"])
+        a_re[s], a_im[s] = a.real, a.imag
+    if not keep or K * C > _CACHE_CELLS:
+        return a_re, a_im
+    a_re.flags.writeable = a_im.flags.writeable = False
+    with _TERMS_LOCK:
+        _TERMS_CACHE[key] = (a_re, a_im)
+        while len(_TERMS_CACHE) > _TERMS_KEEP:
+            _TERMS_CACHE.popitem(last=False)
+    return a_re, a_im
 
 
 class _Engine(_Plant):
@@ -89,13 +122,6 @@ class _Engine(_Plant):
         self.extent = float(np.linalg.norm(cells, axis=1).max())
         self.kernel = _kernel()
 
-    def reflection(self, r):
-        """g of the setting for one position r (3,): exp(j phi) or Gamma(LUT(phi)), squared
-        for the paper model; shape (C,), complex."""
-        phi = phases(self.geometry, self.cfg.r_tx, r, self.dt)
-        g = np.exp(1j * phi) if self.g_re is None else self.gamma_of_bin[self.lut.index(phi)]
-        return g * g if self.squared else g
-
     def sums(self, traj, r):
         """sum_c a_kc g_kc for settings computed for r (S, K, 3) -> complex (S, K) (kernel)."""
         r = np.ascontiguousarray(r, dtype=float)
@@ -104,25 +130,12 @@ class _Engine(_Plant):
             raise ValueError(f"predicted positions up to {np.abs(r).max():.3g} m are beyond the "
                              "batch kernel's phase range; use the reference engine")
         S, K, C = r.shape[0], traj.a_re.shape[0], traj.a_re.shape[1]
-        out_re, out_im, work = np.empty((S, K)), np.empty((S, K)), np.empty(3 * C)
+        out_re, out_im, work = np.empty((S, K)), np.empty((S, K)), np.empty((1 + 2 * S) * C)
         self.kernel(K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt),
                     self.geometry.k0, _ptr(r), _ptr(traj.a_re), _ptr(traj.a_im),
                     int(self.squared), self.lut.bins, _ptr(self.g_re), _ptr(self.g_im), _ptr(work),
                     _ptr(out_re), _ptr(out_im))
         return out_re + 1j * out_im
-
-    def held_sums(self, traj, r):
-        """Same as :meth:`sums` for settings that are held over runs of steps (naive)."""
-        change = np.concatenate([[True], np.any(r[1:] != r[:-1], axis=1)])
-        starts = np.flatnonzero(change)
-        ends = np.append(starts[1:], len(r))
-        out = np.empty(len(r), complex)
-        for s, e in zip(starts, ends):
-            g = self.reflection(r[s])
-            a_re, a_im = traj.a_re[s:e], traj.a_im[s:e]
-            out.real[s:e] = a_re @ g.real - a_im @ g.imag
-            out.imag[s:e] = a_re @ g.imag + a_im @ g.real
-        return out
 
     def power_dbm(self, s):
         """Received power, dBm, from kernel / matrix-vector cell sums ``s``."""
@@ -153,7 +166,8 @@ def simulate_batch(scenario, modes=SCHEMES, lut=None, progress=None, workers=2):
     cfg = scenario.config
     engine = _Engine(cfg, lut if lut is not None else PhaseLUT.default())
     applied = delayed_index(cfg.n_steps, delay_steps(cfg.t_d, cfg.T))
-    shared = None if scenario.stochastic else _Trajectory(engine, scenario.true_positions()[1])
+    shared = None if scenario.stochastic else _Trajectory(engine, scenario.true_positions()[1],
+                                                           keep=True)
     seeds = _realisation_seeds(cfg)
     power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
     first = {}
@@ -175,9 +189,7 @@ def simulate_batch(scenario, modes=SCHEMES, lut=None, progress=None, workers=2):
             out[(r, "ideal")] = engine.power_dbm(traj.ideal)
             for m in modes[1:]:
                 r_eff = details[r]["r_hat"][m][applied]
-                if m == "naive":
-                    out[(r, m)] = engine.power_dbm(engine.held_sums(traj, r_eff))
-                elif shared is None:
+                if shared is None:
                     out[(r, m)] = engine.power_dbm(engine.sums(traj, r_eff[None])[0])
                 else:
                     series.append(r_eff)
@@ -191,7 +203,9 @@ def simulate_batch(scenario, modes=SCHEMES, lut=None, progress=None, workers=2):
               for i in range(0, cfg.realizations, _BLOCK)]
     done = 0
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-        for rs, out, details in pool.map(block, blocks):
+        # each block runs in a copy of the caller's context (e.g. kalman.options)
+        futures = [pool.submit(contextvars.copy_context().run, block, b) for b in blocks]
+        for rs, out, details in (f.result() for f in futures):
             for (r, m), p_dbm in out.items():
                 power[m][r] = p_dbm
             if 0 in details:

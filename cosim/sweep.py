@@ -352,13 +352,8 @@ def run_point(study_data, params, engine="reference"):
     from .scenarios import load_scenario
     scenario = load_scenario(name, seed=seed, **kwargs)
     start = time.perf_counter()
-    if engine == "batch" and kalman_opts:
-        # simulate_batch predicts in its own threads, which do not inherit the options' context
-        engine_used = "reference"
-    else:
-        engine_used = engine
     with kf.options(**kalman_opts):
-        losses, power, engines = _simulate(scenario, study.modes, engine_used)
+        losses, power, engines = _simulate(scenario, study.modes, engine)
     record = {
         "key": point_key(params, study.modes, engine, seed),
         "study": study.name,

@@ -11,7 +11,6 @@
 #include "phase.h"
 
 #define LINE_SIZE 512
-#define LUT_BLOCK 256   /* phases per bin block (1 KiB of bins on the stack) */
 
 size_t lutIndex(const PhaseLut *lut, double phi) {
     double i = floor((phi + PI) * ((double)lut->L / TWO_PI));
@@ -24,26 +23,16 @@ size_t lutIndex(const PhaseLut *lut, double phi) {
     return (size_t)i;
 }
 
-/* lutIndex for a block of phases, written so that it vectorises (clamping in double, then one
-   conversion); NaN maps to bin 0 like lutIndex. */
 RIS_CLONES static void lutBins(const PhaseLut *lut, const double phi[], int32_t bins[],
                                size_t count) {
-    const double scale = (double)lut->L / TWO_PI, last = (double)(lut->L - 1);
-    for (size_t i = 0; i < count; i++) {
-        double x = floor((phi[i] + PI) * scale);
-        x = x > 0.0 ? x : 0.0;
-        x = x < last ? x : last;
-        bins[i] = (int32_t)x;
-    }
+    risPhaseBins(phi, count, lut->L, bins);
 }
 
-/* The bins are computed with vectors, the voltages are then read with scalar loads: this
-   function is deliberately not multi-versioned, because vector gathers (AVX2 / AVX-512) made
-   the whole look-up 2.5x slower than plain loads on the machines measured. */
+/* lutIndex for a whole array: bins with vectors, voltages with scalar loads (phase.h) */
 void lutVoltages(const PhaseLut *lut, const double phi[], double V[], size_t count) {
-    int32_t bins[LUT_BLOCK];
-    for (size_t start = 0; start < count; start += LUT_BLOCK) {
-        size_t n = count - start < LUT_BLOCK ? count - start : LUT_BLOCK;
+    int32_t bins[RIS_BIN_BLOCK];
+    for (size_t start = 0; start < count; start += RIS_BIN_BLOCK) {
+        size_t n = count - start < RIS_BIN_BLOCK ? count - start : RIS_BIN_BLOCK;
         lutBins(lut, phi + start, bins, n);
         for (size_t i = 0; i < n; i++) {
             V[start + i] = lut->voltages[bins[i]];

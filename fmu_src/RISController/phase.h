@@ -4,6 +4,8 @@
 #define RIS_PHASE_H
 
 #include <math.h>
+#include <stddef.h>
+#include <stdint.h>
 
 /* One binary for any x86-64 that uses AVX2 / AVX-512 where present (function multi-versioning);
  * the arithmetic, and so every result, is the same in each version. */
@@ -53,5 +55,23 @@ static inline __attribute__((always_inline)) void risSinCos(double phi, double *
     *s = n == 0.0 ? sp : n == 1.0 ? cp : n == -1.0 ? -cp : -sp;
     *c = n == 0.0 ? cp : n == 1.0 ? -sp : n == -1.0 ? sp : -cp;
 }
+
+/* LUT bin of each phase phi[0..n) in [-pi, pi) for L uniform bins, clamped to [0, L - 1]
+ * (NaN -> 0), as int32: written to vectorise (clamp in double, one conversion). The voltages
+ * or reflection coefficients are then read with plain scalar loads: vector gathers made the
+ * look-up 2.5x slower on the machines measured, so the readers are not multi-versioned. */
+static inline __attribute__((always_inline)) void risPhaseBins(const double *phi, size_t n,
+                                                               size_t L, int32_t *bins) {
+    const double scale = (double)L / RIS_TWO_PI, last = (double)(L - 1);
+    for (size_t i = 0; i < n; i++) {
+        double x = floor((phi[i] + RIS_PI) * scale);
+        x = x > 0.0 ? x : 0.0;
+        x = x < last ? x : last;
+        bins[i] = (int32_t)x;
+    }
+}
+
+/* phases per block of bins (1 KiB of int32 on the stack) */
+#define RIS_BIN_BLOCK 256
 
 #endif

@@ -16,18 +16,8 @@
 #define RIS_INLINE inline __attribute__((always_inline))
 #define LANES 8
 
-/* Sum of x[0..n) with LANES independent partial sums (a fixed, vectorisable order). */
-static RIS_INLINE double sumLanes(const double *x, long n) {
-    double acc[LANES] = {0.0};
-    long i = 0, j;
-    for (; i + LANES <= n; i += LANES) {
-        for (j = 0; j < LANES; j++) {
-            acc[j] += x[i + j];
-        }
-    }
-    for (; i < n; i++) {
-        acc[i % LANES] += x[i];
-    }
+/* The LANES partial sums added pairwise in a fixed order. */
+static RIS_INLINE double sumLanes(const double *acc) {
     return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
 }
 
@@ -49,15 +39,25 @@ static RIS_INLINE void idealReflection(long C, const double *phi, double *g_re, 
     }
 }
 
+/* scalar loads on purpose: not inlined into the multi-versioned caller (phase.h) */
+static __attribute__((noinline)) void gatherGamma(long n, const int32_t *bins,
+                                                  const double *gamma_re, const double *gamma_im,
+                                                  double *g_re, double *g_im) {
+    long c;
+    for (c = 0; c < n; c++) {
+        g_re[c] = gamma_re[bins[c]];
+        g_im[c] = gamma_im[bins[c]];
+    }
+}
+
 static RIS_INLINE void lutReflection(long C, const double *phi, long L, const double *gamma_re,
                           const double *gamma_im, double *g_re, double *g_im) {
-    double scale = (double)L / RIS_TWO_PI;
-    long c;
-    for (c = 0; c < C; c++) {
-        long i = (long)floor((phi[c] + RIS_PI) * scale);
-        i = i < 0 ? 0 : (i > L - 1 ? L - 1 : i);
-        g_re[c] = gamma_re[i];
-        g_im[c] = gamma_im[i];
+    int32_t bins[RIS_BIN_BLOCK];
+    long start;
+    for (start = 0; start < C; start += RIS_BIN_BLOCK) {
+        long n = C - start < RIS_BIN_BLOCK ? C - start : RIS_BIN_BLOCK;
+        risPhaseBins(phi + start, (size_t)n, (size_t)L, bins);
+        gatherGamma(n, bins, gamma_re, gamma_im, g_re + start, g_im + start);
     }
 }
 
@@ -70,41 +70,56 @@ static RIS_INLINE void square(long C, double *g_re, double *g_im) {
     }
 }
 
-static RIS_INLINE void multiply(long C, const double *a_re, const double *a_im, double *g_re, double *g_im) {
-    long c;
-    for (c = 0; c < C; c++) {
-        double t = a_re[c] * g_re[c] - a_im[c] * g_im[c];
-        g_im[c] = a_re[c] * g_im[c] + a_im[c] * g_re[c];
-        g_re[c] = t;
+/* sum_c a_c g_c (complex) with LANES independent partial sums per part (a fixed, vectorisable
+ * order). */
+static RIS_INLINE void multiplySum(long C, const double *a_re, const double *a_im,
+                                   const double *g_re, const double *g_im, double *s_re,
+                                   double *s_im) {
+    double acc_re[LANES] = {0.0}, acc_im[LANES] = {0.0};
+    long c = 0, j;
+    for (; c + LANES <= C; c += LANES) {
+        for (j = 0; j < LANES; j++) {
+            acc_re[j] += a_re[c + j] * g_re[c + j] - a_im[c + j] * g_im[c + j];
+            acc_im[j] += a_re[c + j] * g_im[c + j] + a_im[c + j] * g_re[c + j];
+        }
     }
+    for (; c < C; c++) {
+        acc_re[c % LANES] += a_re[c] * g_re[c] - a_im[c] * g_im[c];
+        acc_im[c % LANES] += a_re[c] * g_im[c] + a_im[c] * g_re[c];
+    }
+    *s_re = sumLanes(acc_re);
+    *s_im = sumLanes(acc_im);
 }
 
-/* out[s, k] = sum_c a_kc g_skc for S series of positions r[s, k] (see the file comment); the
- * row a_k. stays in cache while all series use it. Arrays are row-major: r (S, K, 3), a_re, a_im
- * (K, C), out_re, out_im (S, K); cx, cy, cz, dt (C,); gamma_re, gamma_im (L,) or NULL for ideal
- * reflection; work holds 3 C doubles. */
+/* out[s, k] = sum_c a_kc g_skc for S series of positions r[s, k] (see the file comment). The row
+ * a_k. stays in cache while all series use it; a series whose position did not change since the
+ * previous step (a held setting, e.g. naive) keeps its g and costs only the sum. Arrays are
+ * row-major: r (S, K, 3), a_re, a_im (K, C), out_re, out_im (S, K); cx, cy, cz, dt (C,);
+ * gamma_re, gamma_im (L,) or NULL for ideal reflection; work holds (1 + 2 S) C doubles. */
 RIS_CLONES RIS_EXPORT void risBatchFieldSums(
     long K, long C, long S, const double *cx, const double *cy, const double *cz,
     const double *dt, double k0, const double *r, const double *a_re, const double *a_im,
     int squared, long L, const double *gamma_re, const double *gamma_im, double *work,
     double *out_re, double *out_im) {
-    double *phi = work, *g_re = work + C, *g_im = work + 2 * C;
+    double *phi = work;
     long k, s;
     for (k = 0; k < K; k++) {
         for (s = 0; s < S; s++) {
             const double *rk = r + 3 * (s * K + k);
-            cellPhases(C, cx, cy, cz, dt, k0, rk[0], rk[1], rk[2], phi);
-            if (gamma_re) {
-                lutReflection(C, phi, L, gamma_re, gamma_im, g_re, g_im);
-            } else {
-                idealReflection(C, phi, g_re, g_im);
+            double *g_re = work + (1 + 2 * s) * C, *g_im = g_re + C;
+            if (k == 0 || rk[0] != rk[-3] || rk[1] != rk[-2] || rk[2] != rk[-1]) {
+                cellPhases(C, cx, cy, cz, dt, k0, rk[0], rk[1], rk[2], phi);
+                if (gamma_re) {
+                    lutReflection(C, phi, L, gamma_re, gamma_im, g_re, g_im);
+                } else {
+                    idealReflection(C, phi, g_re, g_im);
+                }
+                if (squared) {
+                    square(C, g_re, g_im);
+                }
             }
-            if (squared) {
-                square(C, g_re, g_im);
-            }
-            multiply(C, a_re + k * C, a_im + k * C, g_re, g_im);
-            out_re[s * K + k] = sumLanes(g_re, C);
-            out_im[s * K + k] = sumLanes(g_im, C);
+            multiplySum(C, a_re + k * C, a_im + k * C, g_re, g_im, out_re + s * K + k,
+                        out_im + s * K + k);
         }
     }
 }

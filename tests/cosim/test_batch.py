@@ -54,3 +54,33 @@ def test_positions_beyond_the_kernel_range_are_refused():
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=2e5, duration=0.3, M=4, N=4)
     with pytest.raises(ValueError, match="reference engine"):
         simulate_batch(sc)
+
+
+def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
+    batch._TERMS_CACHE.clear()
+    runs = [dict(sigma_n=0.0), dict(sigma_n=0.3, t_d=0.05),       # same path and channel
+            dict(sigma_n=0.0, power="coherent"), dict(sigma_n=0.0, frequency=3.0e9)]
+    sizes = []
+    for kwargs in runs:
+        sc = load_scenario("ue1", profile="paper-fit", duration=0.3, realizations=2, seed=5,
+                           **kwargs)
+        ref, fast = simulate(sc), simulate_batch(sc)
+        for mode in ("naive", "ops", "opa"):
+            assert fast.losses_db[mode]["whole"] == pytest.approx(ref.losses_db[mode]["whole"],
+                                                                  abs=1e-9)
+        sizes.append(len(batch._TERMS_CACHE))
+    assert sizes == [1, 1, 2, 2]         # a hit, then two new channels (the oldest dropped)
+    a_re, _ = next(iter(batch._TERMS_CACHE.values()))
+    assert not a_re.flags.writeable
+
+
+def test_kalman_options_reach_the_batch_threads():
+    from controller import kalman
+    sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.5, duration=0.6, realizations=9)
+    modes = ("ideal", "kf-cv")
+    plain = simulate_batch(sc, modes, workers=2).losses_db["kf-cv"]["whole"]
+    with kalman.options(q_scale=100.0):
+        ref = simulate(sc, modes).losses_db["kf-cv"]["whole"]
+        fast = simulate_batch(sc, modes, workers=2).losses_db["kf-cv"]["whole"]
+    assert fast == pytest.approx(ref, abs=1e-9)
+    assert abs(fast - plain) > 1e-3

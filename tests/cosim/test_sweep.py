@@ -157,7 +157,7 @@ def test_batch_engine_matches_reference(tmp_path):
         study = study_from_data({**TINY, "axes": axes})
         ref = run_sweep(study, tmp_path / "ref", workers=1).records[0]
         fast = run_sweep(study, tmp_path / "batch", engine="batch", workers=1).records[0]
-        assert set(fast["engines"].values()) == {"batch" if len(axes) == 1 else "reference"}
+        assert set(fast["engines"].values()) == {"batch"}       # Kalman options included
         for m in study.modes:
             assert fast["losses_db"][m]["whole"] == pytest.approx(ref["losses_db"][m]["whole"],
                                                                   abs=1e-9)
