@@ -11,6 +11,7 @@ Usage: python benchmarks/fmu_exchange.py [--fmi 2|3] [--steps N]
 """
 
 import argparse
+import math
 import shutil
 import statistics
 import tempfile
@@ -26,9 +27,9 @@ T = 1e-3
 
 
 def fix(k):
-    """The UE1-like fix held at step k (as ``ris-cosim bench`` and ``fmu_bench`` use)."""
-    held = k // 100 * 100
-    return [10.0 + 0.02 * held, 50.0 - 2e-6 * held * held, -30.0], held * T
+    """The fix held at step k (as ``ris-cosim bench`` and ``fmu_bench`` use)."""
+    t_fix = k // 100 * 100 * T
+    return [10.0 + 20.0 * math.cos(0.5 * t_fix), 50.0 + 20.0 * math.sin(0.5 * t_fix), -30.0], t_fix
 
 
 def per_step_us(step, steps, repeat=5):

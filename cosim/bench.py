@@ -13,6 +13,7 @@ reported.
 """
 
 import json
+import math
 import os
 import resource
 import shutil
@@ -31,6 +32,12 @@ SIZES = ((10, 10), (30, 30), (100, 100))
 BENCH_BINARY = Path(__file__).parent / "native" / "fmu_bench"
 PEER_SOURCE = Path(__file__).parent / "peer" / "ris_controller_py.py"
 PEER_SIZE_LINE = "SIZE = 30"   # in PEER_SOURCE; replaced to build the peer for each size
+
+
+def _python(args, **kwargs):
+    """Run this interpreter on ``args`` outside the current folder, so that a source checkout
+    there does not shadow the installed packages (with their built FMUs and kernels)."""
+    return subprocess.run([sys.executable, *args], cwd=tempfile.gettempdir(), **kwargs)
 
 
 def _median_time(fn, repeat):
@@ -57,16 +64,16 @@ def _fmpy_step_us(unzipdir, model, M, N, steps, repeat):
 
 def _loop_step_us(inst, steps, repeat, T=1e-3):
     """Median microseconds per control step of ``inst`` (a ControllerFMU) in the fmpy loop:
-    a UE1-like fix every 100 steps (held in between, as the localizer holds it; the same
-    sequence as ``fmu_bench``), set, get, doStep to exactly (k + 1) T."""
+    a fix every 100 steps on a 20 m circle (held in between, as the localizer holds it; the
+    same sequence as ``fmu_bench``), set, get, doStep to exactly (k + 1) T."""
     state = {"k": 0}
 
     def run():
         for _ in range(steps):
             k = state["k"]
-            fix = k // 100 * 100
-            inst.step((10.0 + 0.02 * fix, 50.0 - 2e-6 * fix * fix, -30.0), fix * T, k * T,
-                      (k + 1) * T - k * T)
+            t_fix = k // 100 * 100 * T
+            inst.step((10.0 + 20.0 * math.cos(0.5 * t_fix), 50.0 + 20.0 * math.sin(0.5 * t_fix),
+                       -30.0), t_fix, k * T, (k + 1) * T - k * T)
             state["k"] = k + 1
     return _median_time(run, repeat) / steps * 1e6
 
@@ -89,8 +96,8 @@ def _peer_in_process(M, steps, repeat):
     try:
         script = Path(work) / PEER_SOURCE.name
         script.write_text(source.replace(PEER_SIZE_LINE, f"SIZE = {M}"))
-        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d",
-                        work], check=True, capture_output=True)
+        _python(["-m", "pythonfmu", "build", "-f", str(script), "-d", work], check=True,
+                capture_output=True)
         path = next(Path(work).glob("*.fmu"))
         model = read_model_description(str(path))
         unzip = os.path.join(work, "unzip")
@@ -113,7 +120,7 @@ def _peer_step_us(M, steps, repeat):
         return None, "pythonfmu not installed (pip install \".[bench]\"): no peer baseline"
     code = (f"from cosim.bench import _peer_in_process\n"
             f"print('PEER', _peer_in_process({M}, {steps}, {repeat}))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    out = _python(["-c", code], capture_output=True, text=True)
     lines = [line for line in out.stdout.splitlines() if line.startswith("PEER")]
     if out.returncode or not lines:
         return None, f"peer {M} x {M} failed: {(out.stderr.strip().splitlines() or ['?'])[-1]}"
@@ -123,9 +130,9 @@ def _peer_step_us(M, steps, repeat):
 def _subprocess_peak(code):
     """Run ``code`` in a fresh interpreter; returns (wall s, peak RSS MiB, its stdout)."""
     start = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", code + "\nimport resource, sys\n"
-                          "print('PEAK', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
-                         capture_output=True, text=True, check=True)
+    out = _python(["-c", code + "\nimport resource, sys\n"
+                   "print('PEAK', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+                  capture_output=True, text=True, check=True)
     wall = time.perf_counter() - start
     peak = next(int(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("PEAK"))
     return wall, peak / 1024, out.stdout
@@ -170,7 +177,9 @@ def run_benchmarks(repeat=5, quick=False):
             for key in ("c_us", "fmpy_us"):
                 if row[key] is not None:
                     row[key.replace("_us", "_ns_per_cell")] = row[key] * 1e3 / cells
-            row["memory_kib_per_instance"] = _instance_memory_kib(3, M, N, 10 if quick else 50)
+            heap = c.get("heap_bytes_per_instance", -1) if c else -1
+            row["fmu_heap_kib_per_instance"] = heap / 1024 if heap >= 0 else None
+            row["fmpy_rss_kib_per_instance"] = _instance_memory_kib(3, M, N, 10 if quick else 50)
             results["fmu_step"].append(row)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -202,8 +211,8 @@ def run_benchmarks(repeat=5, quick=False):
     out = tempfile.mkdtemp(prefix="ris-bench-run-")
     try:
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "cosim.cli", "run", "ue1", "--profile", "paper-fit",
-                        "--out", out], check=True, capture_output=True)
+        _python(["-m", "cosim.cli", "run", "ue1", "--profile", "paper-fit", "--out", out],
+                check=True, capture_output=True)
         results["ue1_cli_s"] = time.perf_counter() - start
     finally:
         shutil.rmtree(out, ignore_errors=True)
@@ -224,14 +233,17 @@ def run_benchmarks(repeat=5, quick=False):
 
 def table(results):
     """The measured table as text."""
-    lines = ["controller FMU step (set y, y_time; doStep; read r_hat and V), median of "
-             f"{results['repeat']}:",
+    lines = ["controller FMU step (set y, y_time; read r_hat and V; doStep), median of "
+             f"{results['repeat']}; memory per instance: the FMU's heap, and the RSS growth of "
+             "an instance driven through fmpy (with fmpy's Python objects):",
              f"  {'M x N':>9} {'C us':>9} {'C ns/cell':>10} {'fmpy us':>9} {'fmpy ns/cell':>12} "
-             f"{'KiB/instance':>13}"]
+             f"{'heap KiB':>9} {'RSS KiB':>8}"]
     for r in results["fmu_step"]:
         c = f"{r['c_us']:9.2f} {r['c_ns_per_cell']:10.2f}" if r.get("c_us") else f"{'-':>9} {'-':>10}"
+        heap = r.get("fmu_heap_kib_per_instance")
+        heap = f"{heap:9.1f}" if heap is not None else f"{'-':>9}"
         lines.append(f"  {r['M']:>4} x {r['N']:<3} {c} {r['fmpy_us']:9.2f} "
-                     f"{r['fmpy_ns_per_cell']:12.2f} {r['memory_kib_per_instance']:13.1f}")
+                     f"{r['fmpy_ns_per_cell']:12.2f} {heap} {r['fmpy_rss_kib_per_instance']:8.1f}")
     lines.append("peer: the Python reference as a pythonfmu FMU (FMI 2), stepped by the same "
                  "fmpy loop; ours (FMI 3) and the ratio:")
     for p in results["peer"]:

@@ -2,13 +2,15 @@
 
    usage: fmu_bench <extracted FMI 3 FMU folder> M N steps repeats
 
-   One step = set y and y_time (a new fix every 100 steps of 1 ms, UE1-like), read r_hat and the
+   One step = set y and y_time (a new fix every 100 steps of 1 ms on a 20 m circle), read r_hat and the
    M x N voltages, doStep. Prints one JSON object: the median microseconds per step over the
-   repeats, and each repeat's value. */
+   repeats, each repeat's value, and the heap memory one configured instance holds (glibc's
+   mallinfo2 over MEMORY_INSTANCES instances; -1 where unavailable). */
 
 #define _POSIX_C_SOURCE 200809L
 
 #include <dlfcn.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +18,20 @@
 
 #include "config.h"
 #include "fmi3FunctionTypes.h"
+
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+#include <malloc.h>
+static double heapBytes(void) {
+    struct mallinfo2 m = mallinfo2();
+    return (double)m.uordblks + (double)m.hblkhd;   /* in use: arena + mmapped blocks */
+}
+#else
+static double heapBytes(void) {
+    return -1.0;
+}
+#endif
+
+#define MEMORY_INSTANCES 16
 
 typedef void Function(void);
 
@@ -40,6 +56,46 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
     }
 }
 
+/* an instance of the given size in Step Mode (mode OPA), its outputs read once, or NULL */
+static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[2],
+                          const char *name, double *out, size_t cells) {
+    fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode, vrOut[2] = {vr_r_hat, vr_V};
+    fmi3Int64 mode = 3;
+    fmi3Instance instance = F(fmi3InstantiateCoSimulation)(name, INSTANTIATION_TOKEN, uri,
+                                                            fmi3False, fmi3False, fmi3False,
+                                                            fmi3False, NULL, 0, NULL, logger,
+                                                            NULL);
+    if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
+        || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
+        || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
+        || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
+        || F(fmi3SetInt64)(instance, &vrMode, 1, &mode, 1) != fmi3OK
+        || F(fmi3ExitInitializationMode)(instance) != fmi3OK
+        || (out && F(fmi3GetFloat64)(instance, vrOut, 2, out, cells + 3) != fmi3OK)) {
+        return NULL;
+    }
+    return instance;
+}
+
+/* heap bytes per configured instance (-1 where glibc's mallinfo2 is missing) */
+static double instanceMemory(void *library, const char *uri, const fmi3UInt64 size[2],
+                             double *out, size_t cells) {
+    fmi3Instance instances[MEMORY_INSTANCES];
+    double before = heapBytes(), after;
+    int i, n = 0;
+    for (i = 0; i < MEMORY_INSTANCES; i++) {
+        if (!(instances[n] = setUp(library, uri, size, "memory", out, cells))) {
+            break;
+        }
+        n++;
+    }
+    after = heapBytes();
+    for (i = 0; i < n; i++) {
+        F(fmi3FreeInstance)(instances[i]);
+    }
+    return before < 0.0 || n < MEMORY_INSTANCES ? -1.0 : (after - before) / MEMORY_INSTANCES;
+}
+
 static int compare(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -50,13 +106,11 @@ int main(int argc, char *argv[]) {
     void *library;
     fmi3Instance instance;
     fmi3UInt64 size[2];
-    fmi3Int64 mode = 3;
-    fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode;
     fmi3ValueReference vrIn[2] = {vr_y, vr_y_time}, vrOut[2] = {vr_r_hat, vr_V};
     fmi3SetFloat64TYPE *set;
     fmi3GetFloat64TYPE *get;
     fmi3DoStepTYPE *doStep;
-    double in[4], *out, runs[64], t = 0.0;
+    double in[4], *out, runs[64], t = 0.0, checksum;
     long steps, repeats, k = 0, r, i;
     size_t cells;
 
@@ -73,15 +127,7 @@ int main(int argc, char *argv[]) {
         fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
         return 2;
     }
-    instance = F(fmi3InstantiateCoSimulation)("bench", INSTANTIATION_TOKEN, uri, fmi3False,
-                                              fmi3False, fmi3False, fmi3False, NULL, 0, NULL,
-                                              logger, NULL);
-    if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
-        || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
-        || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
-        || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
-        || F(fmi3SetInt64)(instance, &vrMode, 1, &mode, 1) != fmi3OK
-        || F(fmi3ExitInitializationMode)(instance) != fmi3OK) {
+    if (!(instance = setUp(library, uri, size, "bench", NULL, 0))) {
         fprintf(stderr, "could not set up a %s x %s instance\n", argv[2], argv[3]);
         return 1;
     }
@@ -96,10 +142,10 @@ int main(int argc, char *argv[]) {
             fmi3Boolean event, terminate, early;
             double next = (double)(k + 1) * 1e-3;
             long fix = k / 100 * 100;
-            in[0] = 10.0 + 0.02 * (double)fix;
-            in[1] = 50.0 - 2e-6 * (double)fix * (double)fix;
-            in[2] = -30.0;
             in[3] = (double)fix * 1e-3;
+            in[0] = 10.0 + 20.0 * cos(0.5 * in[3]);    /* a 20 m circle at 10 m/s: bounded */
+            in[1] = 50.0 + 20.0 * sin(0.5 * in[3]);    /* however long the run */
+            in[2] = -30.0;
             if (set(instance, vrIn, 2, in, 4) != fmi3OK || get(instance, vrOut, 2, out, cells + 3)
                 != fmi3OK || doStep(instance, t, next - t, fmi3True, &event, &terminate, &early,
                                     &t) != fmi3OK) {
@@ -117,7 +163,9 @@ int main(int argc, char *argv[]) {
         printf("%s%.4f", r ? ", " : "", runs[r]);
     }
     qsort(runs, (size_t)repeats, sizeof(double), compare);
-    printf("], \"us_per_step\": %.4f, \"checksum\": %.17g}\n", runs[repeats / 2], out[0] + out[3]);
+    checksum = out[0] + out[3];
+    printf("], \"us_per_step\": %.4f, \"checksum\": %.17g, \"heap_bytes_per_instance\": %.0f}\n",
+           runs[repeats / 2], checksum, instanceMemory(library, uri, size, out, cells));
     F(fmi3FreeInstance)(instance);
     free(out);
     dlclose(library);
