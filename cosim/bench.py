@@ -49,7 +49,7 @@ def _median_time(fn, repeat):
     return statistics.median(times)
 
 
-def _fmpy_step_us(unzipdir, model, M, N, steps, repeat):
+def _fmpy_step_us(unzipdir, model, M, N, steps, repeat, min_s=0.2):
     """Per-step time of one FMU instance driven by the master's step."""
     from .master import ControllerFMU
     params = {"mode": "opa"}
@@ -57,25 +57,29 @@ def _fmpy_step_us(unzipdir, model, M, N, steps, repeat):
         params.update(M=M, N=N)
     inst = ControllerFMU(unzipdir, model, params, name=f"bench{M}x{N}")
     try:
-        return _loop_step_us(inst, steps, repeat)
+        return _loop_step_us(inst, steps, repeat, min_s=min_s)
     finally:
         inst.close()
 
 
-def _loop_step_us(inst, steps, repeat, T=1e-3):
+def _loop_step_us(inst, min_steps, repeat, T=1e-3, min_s=0.2):
     """Median microseconds per control step of ``inst`` (a ControllerFMU) in the fmpy loop:
     a fix every 100 steps on a 20 m circle (held in between, as the localizer holds it; the
-    same sequence as ``fmu_bench``), set, get, doStep to exactly (k + 1) T."""
+    same sequence as ``fmu_bench``), set, get, doStep to exactly (k + 1) T. Each repeat runs at
+    least ``min_steps`` steps and about ``min_s`` seconds, so that short stalls of the machine
+    do not decide the median."""
     state = {"k": 0}
 
-    def run():
+    def run(steps):
         for _ in range(steps):
             k = state["k"]
             t_fix = k // 100 * 100 * T
             inst.step((10.0 + 20.0 * math.cos(0.5 * t_fix), 50.0 + 20.0 * math.sin(0.5 * t_fix),
                        -30.0), t_fix, k * T, (k + 1) * T - k * T)
             state["k"] = k + 1
-    return _median_time(run, repeat) / steps * 1e6
+    trial = max(1, min(min_steps, 100))
+    steps = max(min_steps, int(min_s / (_median_time(lambda: run(trial), 1) / trial)))
+    return _median_time(lambda: run(steps), repeat) / steps * 1e6
 
 
 def _c_step_us(unzipdir, M, N, steps, repeat):
@@ -86,7 +90,7 @@ def _c_step_us(unzipdir, M, N, steps, repeat):
     return json.loads(out.stdout)
 
 
-def _peer_in_process(M, steps, repeat):
+def _peer_in_process(M, steps, repeat, min_s=0.2):
     """Build the pythonfmu peer for an M x M RIS and time it in the fmpy loop (us per step)."""
     from .master import ControllerFMU
     source = PEER_SOURCE.read_text()
@@ -104,14 +108,14 @@ def _peer_in_process(M, steps, repeat):
         extract(str(path), unzip)
         inst = ControllerFMU(unzip, model, {"M": M, "N": M}, name="peer")
         try:
-            return _loop_step_us(inst, steps, repeat)
+            return _loop_step_us(inst, steps, repeat, min_s=min_s)
         finally:
             inst.close()
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def _peer_step_us(M, steps, repeat):
+def _peer_step_us(M, steps, repeat, min_s=0.2):
     """The pythonfmu peer (FMI 2, M x M) stepped by the same fmpy loop, in a fresh interpreter
     (pythonfmu hosts one version of a model class per process); (us, None) or (None, why)."""
     try:
@@ -119,7 +123,7 @@ def _peer_step_us(M, steps, repeat):
     except ImportError:
         return None, "pythonfmu not installed (pip install \".[bench]\"): no peer baseline"
     code = (f"from cosim.bench import _peer_in_process\n"
-            f"print('PEER', _peer_in_process({M}, {steps}, {repeat}))")
+            f"print('PEER', _peer_in_process({M}, {steps}, {repeat}, {min_s}))")
     out = _python(["-c", code], capture_output=True, text=True)
     lines = [line for line in out.stdout.splitlines() if line.startswith("PEER")]
     if out.returncode or not lines:
@@ -161,6 +165,7 @@ print("KIB", (after - before) / {count})
 def run_benchmarks(repeat=5, quick=False):
     """Measure everything; returns a dictionary (what ``--json`` prints)."""
     steps = 200 if quick else 2000
+    min_s = 0.02 if quick else 0.2      # per repeat of an fmpy loop timing
     results = {"machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0]},
                "repeat": repeat, "fmu_step": [], "notes": []}
     fmu3 = fmu_path(3)
@@ -171,8 +176,10 @@ def run_benchmarks(repeat=5, quick=False):
         for M, N in SIZES:
             cells = M * N
             n = max(20, steps * 900 // cells) if not quick else max(20, steps * 100 // cells)
-            row = {"M": M, "N": N, "fmpy_us": _fmpy_step_us(work, model3, M, N, n, repeat)}
-            c = _c_step_us(work, M, N, max(n, 10 * n if cells <= 900 else n), repeat)
+            row = {"M": M, "N": N,
+                   "fmpy_us": _fmpy_step_us(work, model3, M, N, n, repeat, min_s)}
+            # about min_s per repeat at the ~2 ns per cell (+ 0.2 us) the C step costs
+            c = _c_step_us(work, M, N, max(n, int(min_s / (2e-9 * cells + 2e-7))), repeat)
             row["c_us"] = c["us_per_step"] if c else None
             for key in ("c_us", "fmpy_us"):
                 if row[key] is not None:
@@ -181,6 +188,8 @@ def run_benchmarks(repeat=5, quick=False):
             row["fmu_heap_kib_per_instance"] = heap / 1024 if heap >= 0 else None
             row["fmpy_rss_kib_per_instance"] = _instance_memory_kib(3, M, N, 10 if quick else 50)
             results["fmu_step"].append(row)
+        # the loop's own cost: a 1 x 1 RIS leaves only Python, ctypes and the FMI bookkeeping
+        results["fmpy_floor_us"] = _fmpy_step_us(work, model3, 1, 1, steps, repeat, min_s)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     if not BENCH_BINARY.exists():
@@ -189,13 +198,14 @@ def run_benchmarks(repeat=5, quick=False):
     work = tempfile.mkdtemp(prefix="ris-bench-")
     try:
         extract(str(fmu2), work)
-        ours2 = _fmpy_step_us(work, read_model_description(str(fmu2)), 30, 30, steps, repeat)
+        ours2 = _fmpy_step_us(work, read_model_description(str(fmu2)), 30, 30, steps, repeat,
+                              min_s)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     results["peer"] = []
     for row in results["fmu_step"]:
         M = row["M"]
-        peer, why = _peer_step_us(M, max(50, steps // 10 * 900 // (M * M)), repeat)
+        peer, why = _peer_step_us(M, 20, repeat, min_s)
         entry = {"M": M, "N": M, "pythonfmu_us": peer, "ours_fmpy_us": row["fmpy_us"],
                  "ratio": None if peer is None else peer / row["fmpy_us"]}
         if M == 30:   # the peer is an FMI 2 FMU: also against ours in FMI 2 (30 x 30 only)
@@ -244,6 +254,8 @@ def table(results):
         heap = f"{heap:9.1f}" if heap is not None else f"{'-':>9}"
         lines.append(f"  {r['M']:>4} x {r['N']:<3} {c} {r['fmpy_us']:9.2f} "
                      f"{r['fmpy_ns_per_cell']:12.2f} {heap} {r['fmpy_rss_kib_per_instance']:8.1f}")
+    lines.append(f"fmpy loop floor (a 1 x 1 RIS: Python, ctypes and FMI bookkeeping per step): "
+                 f"{results['fmpy_floor_us']:.2f} us")
     lines.append("peer: the Python reference as a pythonfmu FMU (FMI 2), stepped by the same "
                  "fmpy loop; ours (FMI 3) and the ratio:")
     for p in results["peer"]:

@@ -25,5 +25,6 @@ def test_bench_quick_reports_every_item(capsys):
                 <= 48 * cells + 32768 + 8192
     assert [p["M"] for p in results["peer"]] == [M for M, _ in SIZES]
     assert all(p["pythonfmu_us"] > 0 and p["ratio"] > 0 for p in results["peer"])
+    assert results["fmpy_floor_us"] > 0
     assert results["ue1_fmu_run_s"] > 0 and results["noise_study"]["wall_s"] > 0
     assert not results["notes"]
