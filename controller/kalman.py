@@ -56,7 +56,7 @@ from filterpy.kalman import IMMEstimator, KalmanFilter
 
 from .constants import HORIZON
 from .observer import check_period
-from .predictor import cap_look_ahead, check_horizon, latest_fix, look_ahead
+from .predictor import check_horizon, fixes_in_use, look_ahead
 
 KALMAN_MODES = ("kf-cv", "kf-ca", "imm", "adaptive")
 DIM = 9
@@ -405,11 +405,7 @@ def predict_run(mode, fix_y, fix_t, step_t, T_M, t_d_hat, sigma_n, opts=None, ho
     fix_t = np.asarray(fix_t, dtype=float).reshape(-1)
     step_t = np.asarray(step_t, dtype=float).reshape(-1)
     x_q = filter_fixes(mode, fix_y, fix_t, T_M, sigma_n, opts)
-    idx = latest_fix(fix_t, step_t)
-    if len(idx) and idx[0] < 0:
-        raise ValueError(f"the first fix ({fix_t[0] if len(fix_t) else 'none'} s) comes after the "
-                         f"first control step ({step_t[0]} s)")
-    T_A = cap_look_ahead(look_ahead(step_t, fix_t[idx], t_d_hat), horizon)
+    idx, T_A = fixes_in_use(fix_t, step_t, t_d_hat, horizon)
     x = x_q[idx]
     return {"r_hat": extrapolate_state(x, T_A), "v": x[:, 3:6], "a": x[:, 6:9], "T_A": T_A,
             "fix": idx, "x": x_q}

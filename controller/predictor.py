@@ -121,6 +121,17 @@ def latest_fix(fix_t, step_t):
                            side="right") - 1
 
 
+def fixes_in_use(fix_t, step_t, t_d_hat, horizon):
+    """For each control instant step_t[k]: the index of the newest fix at or before it and the
+    look-ahead T_A (capped at ``horizon``) from that fix. A first fix after the first control
+    instant is a ValueError."""
+    idx = latest_fix(fix_t, step_t)
+    if len(idx) and idx[0] < 0:
+        raise ValueError(f"the first fix ({fix_t[0] if len(fix_t) else 'none'} s) comes after the "
+                         f"first control step ({step_t[0]} s)")
+    return idx, cap_look_ahead(look_ahead(step_t, fix_t[idx], t_d_hat), horizon)
+
+
 def predict_run(mode, fix_y, fix_t, step_t, T_M, t_d_hat, horizon=HORIZON):
     """Vectorised observer-predictor over a whole run (bit-identical to the step-by-step path).
 
@@ -151,10 +162,6 @@ def predict_run(mode, fix_y, fix_t, step_t, T_M, t_d_hat, horizon=HORIZON):
     fix_t = np.asarray(fix_t, dtype=float).reshape(-1)
     step_t = np.asarray(step_t, dtype=float).reshape(-1)
     v_q, a_q = observe_run(mode, fix_y, fix_t, T_M)
-    idx = latest_fix(fix_t, step_t)
-    if len(idx) and idx[0] < 0:
-        raise ValueError(f"the first fix ({fix_t[0] if len(fix_t) else 'none'} s) comes after the "
-                         f"first control step ({step_t[0]} s)")
-    T_A = cap_look_ahead(look_ahead(step_t, fix_t[idx], t_d_hat), horizon)
+    idx, T_A = fixes_in_use(fix_t, step_t, t_d_hat, horizon)
     y, v, a = fix_y[idx], v_q[idx], a_q[idx]
     return {"r_hat": extrapolate(mode, y, v, a, T_A), "v": v, "a": a, "T_A": T_A, "fix": idx}

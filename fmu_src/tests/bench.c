@@ -18,6 +18,7 @@
 
 #include "config.h"
 #include "fmi3FunctionTypes.h"
+#include "symbol.h"
 
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
 #include <malloc.h>
@@ -33,20 +34,7 @@ static double heapBytes(void) {
 
 #define MEMORY_INSTANCES 16
 
-typedef void Function(void);
-
-static Function *symbol(void *library, const char *name) {
-    void *address = dlsym(library, name);
-    Function *f;
-    if (!address) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(2);
-    }
-    memcpy(&f, &address, sizeof(f));
-    return f;
-}
-
-#define F(NAME) ((NAME##TYPE *)symbol(library, #NAME))
+#define F(NAME) ((NAME##TYPE *)librarySymbol(library, #NAME))
 
 static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
                    fmi3String message) {

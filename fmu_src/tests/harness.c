@@ -35,16 +35,8 @@ void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category
     }
 }
 
-/* dlsym returns an object pointer; copying it into a function pointer keeps ISO C happy */
 Function *symbol(const Harness *h, const char *name) {
-    void *address = dlsym(h->library, name);
-    Function *f;
-    if (!address) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(2);
-    }
-    memcpy(&f, &address, sizeof(f));
-    return f;
+    return librarySymbol(h->library, name);
 }
 
 static void *countingCalloc(size_t nobj, size_t size) {

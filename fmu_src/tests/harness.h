@@ -17,12 +17,11 @@
 #include "config.h"
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
+#include "symbol.h"
 
 #define GUID INSTANTIATION_TOKEN
 #define MAX_CELLS 900
 #define T_STEP 1e-3
-
-typedef void Function(void);
 
 typedef struct {
     int version;
