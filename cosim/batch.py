@@ -79,14 +79,16 @@ def _channel_terms(engine, p, keep):
     _TERMS_KEEP paths of up to _CACHE_CELLS values each are kept)."""
     cfg = engine.cfg
     p = np.ascontiguousarray(p, dtype=float)
-    key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
-           cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power)
-    with _TERMS_LOCK:
-        if key in _TERMS_CACHE:
-            _TERMS_CACHE.move_to_end(key)
-            return _TERMS_CACHE[key]
-    ch = engine.channel
     K, C = len(p), engine.geometry.size
+    keep = keep and K * C <= _CACHE_CELLS
+    if keep:
+        key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
+               cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power)
+        with _TERMS_LOCK:
+            if key in _TERMS_CACHE:
+                _TERMS_CACHE.move_to_end(key)
+                return _TERMS_CACHE[key]
+    ch = engine.channel
     a_re, a_im = np.empty((K, C)), np.empty((K, C))
     step = max(1, _CHUNK_CELLS // C)
     for k0 in range(0, K, step):
@@ -97,7 +99,7 @@ def _channel_terms(engine, p, keep):
         else:
             a = terms["weight"] * np.exp(-2j * terms["path"])
         a_re[s], a_im[s] = a.real, a.imag
-    if not keep or K * C > _CACHE_CELLS:
+    if not keep:
         return a_re, a_im
     a_re.flags.writeable = a_im.flags.writeable = False
     with _TERMS_LOCK:
