@@ -44,7 +44,8 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
     }
 }
 
-/* an instance of the given size in Step Mode (mode OPA), its outputs read once, or NULL */
+/* an instance of the given size in Step Mode (mode OPA), its outputs read once if out is
+   given; NULL (nothing left allocated) on failure */
 static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[2],
                           const char *name, double *out, size_t cells) {
     fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode, vrOut[2] = {vr_r_hat, vr_V};
@@ -53,13 +54,17 @@ static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[
                                                             fmi3False, fmi3False, fmi3False,
                                                             fmi3False, NULL, 0, NULL, logger,
                                                             NULL);
-    if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
+    if (!instance) {
+        return NULL;
+    }
+    if (F(fmi3EnterConfigurationMode)(instance) != fmi3OK
         || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
         || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
         || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
         || F(fmi3SetInt64)(instance, &vrMode, 1, &mode, 1) != fmi3OK
         || F(fmi3ExitInitializationMode)(instance) != fmi3OK
         || (out && F(fmi3GetFloat64)(instance, vrOut, 2, out, cells + 3) != fmi3OK)) {
+        F(fmi3FreeInstance)(instance);
         return NULL;
     }
     return instance;
