@@ -18,7 +18,7 @@ set_target_properties(ris_batch PROPERTIES C_STANDARD 99 C_VISIBILITY_PRESET hid
 target_compile_options(ris_batch PRIVATE -O3 -Wall -Wextra -Wpedantic -Werror -ffp-contract=off
                        -fno-math-errno -fno-trapping-math)
 target_link_libraries(ris_batch PRIVATE m)
-install(TARGETS ris_batch LIBRARY DESTINATION cosim/native)
+install(TARGETS ris_batch LIBRARY DESTINATION ris_predictive_control/cosim/native)
 
 # C benchmark driver of `ris-cosim bench` (loads an extracted FMI 3 controller FMU with dlopen)
 add_executable(fmu_bench fmu_src/tests/bench.c)
@@ -26,4 +26,4 @@ set_target_properties(fmu_bench PROPERTIES C_STANDARD 99)
 target_include_directories(fmu_bench PRIVATE fmu_src/include fmu_src/RISController fmu_src/common)
 target_compile_options(fmu_bench PRIVATE -O2 -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(fmu_bench PRIVATE ${CMAKE_DL_LIBS} m)
-install(TARGETS fmu_bench RUNTIME DESTINATION cosim/native)
+install(TARGETS fmu_bench RUNTIME DESTINATION ris_predictive_control/cosim/native)

@@ -6,7 +6,7 @@ get r_hat and V; doStep):
   fix set only when it changed, r_hat and V read in one call), and
 - fmpy's convenience calls (``setReal``/``getReal`` or ``setFloat64``/``getFloat64`` with Python
   lists, ``doStep``), every call converting and checking its arguments;
-then a whole UE1 run through ``simulate_fmu_loop``.
+then a whole UE1 run through the FMU engine.
 Usage: python benchmarks/fmu_exchange.py [--fmi 2|3] [--steps N]
 """
 
@@ -19,9 +19,10 @@ import time
 
 from fmpy import extract, read_model_description
 
-from controller.fmu import fmu_path
-from cosim.master import ControllerFMU, simulate_fmu_loop
-from cosim.scenarios import load_scenario
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.cosim.engines.fmu import ControllerFMU
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.cosim.scenarios import load_scenario
 
 T = 1e-3
 
@@ -82,7 +83,7 @@ def main():
         lists.close()
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    res = simulate_fmu_loop(load_scenario("ue1", profile="paper-fit"), fmi_version=args.fmi)
+    res = simulate(load_scenario("ue1", profile="paper-fit"), engine="fmu", fmi_version=args.fmi)
     print(f"UE1 paper-fit, 1.5 s, 3 FMU instances + plant blocks: {res.wall_s:.2f} s wall")
 
 

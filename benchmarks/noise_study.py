@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
-from cosim.batch import simulate_batch
-from cosim.reference import simulate
-from cosim.scenarios import load_scenario
+from ris_predictive_control.cosim.run import ENGINES, simulate
+from ris_predictive_control.cosim.scenarios import load_scenario
 
 SIGMAS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
 MODES = ("naive", "ops", "opa")
@@ -24,7 +24,7 @@ def main():
     parser.add_argument("--realizations", type=int, default=100)
     parser.add_argument("--profile", default="paper-fit")
     parser.add_argument("--out", default="out/noise-study")
-    parser.add_argument("--engine", default="batch", choices=["batch", "reference"])
+    parser.add_argument("--engine", default="batch", choices=list(ENGINES))
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -35,8 +35,7 @@ def main():
     for i, sigma in enumerate(SIGMAS):
         sc = load_scenario("ue1", profile=args.profile, sigma_n=sigma, t_d=0.02,
                            realizations=args.realizations, seed=i)
-        run = simulate_batch if args.engine == "batch" else simulate
-        losses = run(sc, ("ideal",) + MODES).losses_db
+        losses = simulate(sc, ("ideal",) + MODES, args.engine).losses_db
         rows.append([losses[m]["whole"] for m in MODES])
         with csv.open("a") as f:
             f.write(f"{sigma:g}," + ",".join(f"{losses[m]['whole']:.6g},{losses[m]['settled']:.6g}"
@@ -45,10 +44,8 @@ def main():
     wall = time.perf_counter() - start
     print(f"wall time {wall:.1f} s ({args.engine} engine) for {len(SIGMAS)} x {args.realizations} "
           f"realisations; wrote {csv}")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig = Figure(figsize=(7, 4.5))
+    ax = fig.subplots()
     for m, col in zip(MODES, np.array(rows).T):
         ax.semilogx(SIGMAS, col, "o-", label=m)
     ax.set(xlabel="sigma_n (m)", ylabel="average power loss (dB)",

@@ -7,8 +7,8 @@ import argparse
 import statistics
 import time
 
-from cosim.reference import simulate
-from cosim.scenarios import load_scenario
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.cosim.scenarios import load_scenario
 
 
 def main():

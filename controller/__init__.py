@@ -1,9 +1,8 @@
 """Python reference of the predictive RIS beamforming controller.
 
-Data flow (one module per stage): measurement -> :mod:`controller.observer` ->
-:mod:`controller.predictor` -> :mod:`controller.beamformer` -> :mod:`controller.lut`.
-:mod:`controller.geometry` describes the RIS, :mod:`controller.cell` the varactor cell model the
-LUT is built from. The C FMU in ``fmu_src/`` mirrors these modules name for name.
+Data flow (one module per stage): measurement -> :mod:`~.fixes` (screening) ->
+:mod:`~.observer` -> :mod:`~.predictor` -> :mod:`~.beamformer` -> :mod:`~.lut`;
+:mod:`~.ris_controller` composes them into one control step, the twin of the FMU's
+``model.c``. :mod:`~.kalman` holds the reference predictors, :mod:`~.fmu` the paths of the
+built FMUs. The C FMU in ``fmu_src/RISController/`` mirrors these modules name for name.
 """
-
-__version__ = "0.1.0"

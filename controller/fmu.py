@@ -1,7 +1,8 @@
 """Where the controller FMUs built from ``fmu_src/`` are.
 
 ``pip install .`` builds ``RISController_fmi2.fmu`` and ``RISController_fmi3.fmu`` with CMake and
-installs them into the ``controller/fmu/`` folder of the installed package. A development build
+installs them into the ``fmu/`` folder of the installed ``ris_predictive_control.controller``
+package. A development build
 (``cmake -S . -B build && cmake --build build``) leaves them in ``build/fmu_src``; point the
 environment variable ``RIS_FMU_DIR`` there to use them. The interface and the timing contract
 are described in ``docs/fmu.md``.
@@ -13,6 +14,7 @@ from pathlib import Path
 MODEL_IDENTIFIER = "RISController"
 FMI_VERSIONS = (2, 3)
 ENV_VAR = "RIS_FMU_DIR"
+FMI2_M = FMI2_N = 30         # FMI 2 has one scalar per cell voltage, so its RIS size is fixed
 
 
 def fmu_dir():
@@ -53,7 +55,7 @@ def fmu_path(fmi_version=2):
 
     Examples
     --------
-    >>> fmu_path(3).name  # doctest: +SKIP
+    >>> fmu_path(3).name
     'RISController_fmi3.fmu'
     """
     try:

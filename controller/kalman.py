@@ -38,7 +38,7 @@ sigma_n = 0.1-20 m. Measurement noise R = max(sigma_n, r_floor)^2 I3 (r_floor = 
 noiseless localizer is treated as a 1 mm one, which keeps S invertible and costs nothing
 measurable). The first fix initialises x = [y[0], 0, 0] with P = diag(R, v_prior^2 I3,
 a_prior^2 I3) (10 m/s, 3 m/s^2): before the second fix every mode holds y[0], like the paper's
-observers (PHYSICS.md 5), and the prior damps the noisy two- and three-point estimates of the
+observers (docs/physics.md section 5), and the prior damps the noisy two- and three-point estimates of the
 first fixes.
 
 :class:`KalmanOptions` holds every default; :func:`options` overrides them for a block of code (a
@@ -48,15 +48,14 @@ study's ``kalman.*`` parameters use it).
 import contextlib
 import contextvars
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from filterpy.kalman import IMMEstimator, KalmanFilter
 
-from .constants import HORIZON
-from .observer import check_period
-from .predictor import check_horizon, fixes_in_use, look_ahead
+from ..physics.checks import check_choice, check_positive
+from ..physics.constants import HORIZON
+from .predictor import Predictor, fixes_in_use
 
 KALMAN_MODES = ("kf-cv", "kf-ca", "imm", "adaptive")
 DIM = 9
@@ -104,12 +103,9 @@ class KalmanOptions:
     anchor_cv: float = 0.85
 
     def __post_init__(self):
-        for name in ("q_scale", "a_ref", "j_ref", "v_prior", "a_prior", "r_floor"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"Kalman option {name} must be a finite number >= 0, got {value!r}")
-        if self.r_floor <= 0:
-            raise ValueError(f"Kalman option r_floor must be > 0 m, got {self.r_floor!r}")
+        for name in ("q_scale", "a_ref", "j_ref", "v_prior", "a_prior"):
+            check_positive(f"Kalman option {name}", getattr(self, name), allow_zero=True)
+        check_positive("Kalman option r_floor", self.r_floor, "m")
         if not 0.0 < self.imm_stay < 1.0:
             raise ValueError(f"Kalman option imm_stay must lie in (0, 1), got {self.imm_stay!r}")
         for name in ("forget", "anchor", "anchor_cv"):
@@ -118,9 +114,8 @@ class KalmanOptions:
                 raise ValueError(f"Kalman option {name} must lie in [0, 1], got {value!r}")
         for name in ("cv_ladder", "ca_ladder"):
             value = getattr(self, name)
-            ladder = tuple(float(x) for x in np.atleast_1d(value))
-            if not all(math.isfinite(x) and x >= 0 for x in ladder):
-                raise ValueError(f"Kalman option {name} must be numbers >= 0, got {value!r}")
+            ladder = tuple(check_positive(f"Kalman option {name}", x, allow_zero=True)
+                           for x in np.atleast_1d(value).tolist())
             object.__setattr__(self, name, ladder)
 
 
@@ -150,13 +145,6 @@ def options(**overrides):
         yield _current.get()
     finally:
         _current.reset(token)
-
-
-def check_kalman_mode(mode):
-    """Return ``mode`` if it is one of :data:`KALMAN_MODES`, else raise ValueError."""
-    if mode not in KALMAN_MODES:
-        raise ValueError(f"unknown Kalman mode {mode!r}; expected one of {', '.join(KALMAN_MODES)}")
-    return mode
 
 
 # --- model matrices --------------------------------------------------------------------------
@@ -224,8 +212,9 @@ class _Filter:
         self.kf.Q = process_noise(h, self.density, self.model)
 
 
-class KalmanPredictor:
-    """Step-by-step Kalman predictor, driven like :class:`controller.predictor.ObserverPredictor`.
+class KalmanPredictor(Predictor):
+    """Step-by-step Kalman predictor, driven like
+    :class:`~ris_predictive_control.controller.predictor.ObserverPredictor`.
 
     Parameters
     ----------
@@ -258,10 +247,10 @@ class KalmanPredictor:
     """
 
     def __init__(self, mode, T_M, t_d_hat, sigma_n, opts=None, horizon=HORIZON):
-        self.mode = check_kalman_mode(mode)
-        self.T_M = check_period("T_M", T_M)
+        self.mode = check_choice("Kalman mode", mode, KALMAN_MODES)
+        self.T_M = check_positive("T_M", T_M, "s")
         self.t_d_hat = float(t_d_hat)
-        self.horizon = check_horizon(horizon)
+        self.horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
         self.opts = opts if opts is not None else current_options()
         r_var = measurement_variance(sigma_n, self.opts)
         q_cv, q_ca = densities(self.T_M, self.opts)
@@ -286,6 +275,8 @@ class KalmanPredictor:
         self.weights = np.exp(self._prior) / np.exp(self._prior).sum()
         self.q = -1
         self.t = None
+        self.y = None
+        self.capped = False
         self.x = np.zeros(DIM)
         self.T_A = 0.0
         self.r_hat = np.zeros(3)
@@ -334,7 +325,7 @@ class KalmanPredictor:
                 if len(self._filters) > 1:
                     self._reweight()
         self.q += 1
-        self.t = t_q
+        self.t, self.y = t_q, y
         self.x = self._state()
         return self.x
 
@@ -354,14 +345,18 @@ class KalmanPredictor:
         xs = np.array([f.kf.x[:, 0] for f in self._filters])
         return self.weights @ xs
 
-    def predict(self, t_k):
-        """Prediction for control instant ``t_k`` s -> r_hat (3,) m. Needs at least one fix."""
-        if self.q < 0:
-            raise RuntimeError("predict() called before the first fix")
-        T_A = float(look_ahead(t_k, self.t, self.t_d_hat))
-        self.T_A = T_A if T_A <= self.horizon else self.horizon     # as cap_look_ahead
-        self.r_hat = extrapolate_state(self.x, self.T_A)
-        return self.r_hat
+    @property
+    def newest(self):
+        """The newest fix and its time stamp: (y (3,) m, t s)."""
+        return self.y, self.t
+
+    def position_after(self, dt):
+        """Position predicted ``dt`` s after the newest fix (no cap), m, shape (3,)."""
+        return extrapolate_state(self.x, dt)
+
+    def estimates_finite(self):
+        """True when the state estimate is finite."""
+        return bool(np.all(np.isfinite(self.x)))
 
 
 def filter_fixes(mode, fix_y, fix_t, T_M, sigma_n, opts=None):
@@ -400,8 +395,8 @@ def predict_run(mode, fix_y, fix_t, step_t, T_M, t_d_hat, sigma_n, opts=None, ho
         ``r_hat``, ``v``, ``a`` (K, 3) in m, m/s, m/s^2; ``T_A`` (K,) s; ``fix`` (K,) the index
         of the fix each step used; ``x`` (Q, 9) the state after each fix.
     """
-    check_kalman_mode(mode)
-    horizon = check_horizon(horizon)
+    check_choice("Kalman mode", mode, KALMAN_MODES)
+    horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
     fix_t = np.asarray(fix_t, dtype=float).reshape(-1)
     step_t = np.asarray(step_t, dtype=float).reshape(-1)
     x_q = filter_fixes(mode, fix_y, fix_t, T_M, sigma_n, opts)

@@ -1,4 +1,5 @@
-"""Kinematic observers: velocity and acceleration from low-rate fixes (Algorithm 1, PHYSICS.md 5).
+"""Kinematic observers: velocity and acceleration from low-rate fixes (Algorithm 1; docs/physics.md
+section 5).
 
 * q = 0: v = a = 0.
 * q = 1 (and every fix for OPS): v = (y[q] - y[q-1]) / T_M, a = 0.          eq. (OPS_v_2pt_m)
@@ -16,23 +17,11 @@ expressions, so they agree bit for bit; the C FMU (``fmu_src/.../observer.c``) d
 
 import numpy as np
 
-from .constants import REGULAR_TOLERANCE
+from ..physics.checks import check_choice, check_positive
+from ..physics.constants import REGULAR_TOLERANCE
 
 MODES = ("naive", "ops", "opa")
-
-
-def check_mode(mode):
-    """Return ``mode`` if it is one of :data:`MODES`, else raise ValueError."""
-    if mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}")
-    return mode
-
-
-def check_period(name, value):
-    """Return ``value`` as float if it is a finite number > 0 (s), else raise ValueError."""
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
-    return float(value)
+MODE_NUMBERS = {"naive": 1, "ops": 2, "opa": 3}     # the FMU's `Mode` enumeration (observer.h)
 
 
 def _regular(h, T_M):
@@ -74,8 +63,8 @@ class Observer:
     """
 
     def __init__(self, mode, T_M):
-        self.mode = check_mode(mode)
-        self.T_M = check_period("T_M", T_M)
+        self.mode = check_choice("mode", mode, MODES)
+        self.T_M = check_positive("T_M", T_M, "s")
         self.q = -1
         self._y = []     # newest first, at most three fixes
         self._t = []
@@ -130,8 +119,8 @@ def observe_run(mode, fix_y, fix_t, T_M):
     v, a : ndarray, shape (Q, 3)
         Estimates after each fix, m/s and m/s^2 (bit-identical to :class:`Observer`).
     """
-    check_mode(mode)
-    T_M = check_period("T_M", T_M)
+    check_choice("mode", mode, MODES)
+    T_M = check_positive("T_M", T_M, "s")
     y = np.asarray(fix_y, dtype=float).reshape(-1, 3)
     t = np.asarray(fix_t, dtype=float).reshape(-1)
     if len(t) != len(y):

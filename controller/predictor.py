@@ -1,4 +1,4 @@
-"""Kinematic predictors: extrapolate the newest fix to where the UE will be (PHYSICS.md 5).
+"""Kinematic predictors: extrapolate the newest fix to where the UE will be (docs/physics.md 5).
 
 OPS: r = y + v T_A (eq. ops_pred_m); OPA: r = y + v T_A + a T_A^2 / 2 (eq. opa_pred_m);
 naive: r = y. The look-ahead T_A = (t_k - t_q) + t_hat_d (eq. ta) covers the age of the fix and
@@ -8,15 +8,9 @@ dropout the prediction stops moving, as in the FMU (docs/reliability.md).
 
 import numpy as np
 
-from .constants import HORIZON
-from .observer import Observer, check_mode, check_period, observe_run
-
-
-def check_horizon(horizon):
-    """Return ``horizon`` as float if it is a number > 0 (s; inf: no cap), else raise ValueError."""
-    if not horizon > 0:
-        raise ValueError(f"horizon must be a number of seconds > 0, got {horizon!r}")
-    return float(horizon)
+from ..physics.checks import check_choice, check_positive
+from ..physics.constants import HORIZON
+from .observer import MODES, Observer, observe_run
 
 
 def cap_look_ahead(T_A, horizon):
@@ -55,8 +49,27 @@ def extrapolate(mode, y, v, a, T_A):
     return y + v * ta + 0.5 * a * ta * ta
 
 
-class ObserverPredictor:
-    """Step-by-step observer-predictor, the way the FMU runs it.
+class Predictor:
+    """What the step-by-step predictors share: the look-ahead of eq. (ta) from the newest fix,
+    capped at ``horizon``, and the extrapolation over it.
+
+    Subclasses set ``t_d_hat``, ``horizon``, ``T_A``, ``capped``, ``r_hat`` and provide ``q``,
+    ``newest``, ``update``, ``position_after`` and ``estimates_finite``.
+    """
+
+    def predict(self, t_k):
+        """Prediction for control instant ``t_k`` s -> r_hat (3,) m. Needs at least one fix."""
+        if self.q < 0:
+            raise RuntimeError("predict() called before the first fix")
+        T_A = float(look_ahead(t_k, self.newest[1], self.t_d_hat))
+        self.capped = not T_A <= self.horizon            # as cap_look_ahead
+        self.T_A = self.horizon if self.capped else T_A
+        self.r_hat = self.position_after(self.T_A)
+        return self.r_hat
+
+
+class ObserverPredictor(Predictor):
+    """Step-by-step observer-predictor (naive, OPS, OPA), the way the FMU runs it.
 
     Parameters
     ----------
@@ -74,6 +87,8 @@ class ObserverPredictor:
         Current estimates, m/s and m/s^2.
     T_A : float
         Look-ahead of the last :meth:`predict`, s.
+    capped : bool
+        The last look-ahead was capped at ``horizon``.
     r_hat : ndarray (3,)
         Last prediction, m.
     """
@@ -82,8 +97,9 @@ class ObserverPredictor:
         self.observer = Observer(mode, T_M)
         self.mode = self.observer.mode
         self.t_d_hat = float(t_d_hat)
-        self.horizon = check_horizon(horizon)
+        self.horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
         self.T_A = 0.0
+        self.capped = False
         self.r_hat = np.zeros(3)
 
     @property
@@ -101,18 +117,22 @@ class ObserverPredictor:
         """Index of the newest fix (-1 before the first)."""
         return self.observer.q
 
+    @property
+    def newest(self):
+        """The newest fix and its time stamp: (y (3,) m, t s)."""
+        return self.observer.y, self.observer.t
+
     def update(self, y, t_q):
         """New fix ``y`` (3,) m taken at ``t_q`` s."""
         self.observer.update(y, t_q)
 
-    def predict(self, t_k):
-        """Prediction for control instant ``t_k`` s -> r_hat (3,) m. Needs at least one fix."""
-        if self.observer.q < 0:
-            raise RuntimeError("predict() called before the first fix")
-        T_A = float(look_ahead(t_k, self.observer.t, self.t_d_hat))
-        self.T_A = T_A if T_A <= self.horizon else self.horizon     # as cap_look_ahead
-        self.r_hat = extrapolate(self.mode, self.observer.y, self.v, self.a, self.T_A)
-        return self.r_hat
+    def position_after(self, dt):
+        """Position extrapolated ``dt`` s after the newest fix (no cap), m, shape (3,)."""
+        return extrapolate(self.mode, self.observer.y, self.v, self.a, dt)
+
+    def estimates_finite(self):
+        """True when v and a are finite."""
+        return bool(np.all(np.isfinite(self.v)) and np.all(np.isfinite(self.a)))
 
 
 def latest_fix(fix_t, step_t):
@@ -155,9 +175,9 @@ def predict_run(mode, fix_y, fix_t, step_t, T_M, t_d_hat, horizon=HORIZON):
         ``r_hat``, ``v``, ``a`` (K, 3) in m, m/s, m/s^2; ``T_A`` (K,) s; ``fix`` (K,) the index
         of the fix each step used.
     """
-    check_mode(mode)
-    check_period("T_M", T_M)
-    horizon = check_horizon(horizon)
+    check_choice("mode", mode, MODES)
+    check_positive("T_M", T_M, "s")
+    horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
     fix_y = np.asarray(fix_y, dtype=float).reshape(-1, 3)
     fix_t = np.asarray(fix_t, dtype=float).reshape(-1)
     step_t = np.asarray(step_t, dtype=float).reshape(-1)

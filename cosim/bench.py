@@ -26,7 +26,10 @@ from pathlib import Path
 
 from fmpy import extract, read_model_description
 
-from controller.fmu import fmu_path
+from ..controller.fmu import fmu_path
+from .engines.fmu import ControllerFMU
+from .run import simulate
+from .scenarios import load_scenario
 
 SIZES = ((10, 10), (30, 30), (100, 100))
 BENCH_BINARY = Path(__file__).parent / "native" / "fmu_bench"
@@ -51,7 +54,6 @@ def _median_time(fn, repeat):
 
 def _fmpy_step_us(unzipdir, model, M, N, steps, repeat, min_s=0.2):
     """Per-step time of one FMU instance driven by the master's step."""
-    from .master import ControllerFMU
     params = {"mode": "opa"}
     if model.fmiVersion.startswith("3"):
         params.update(M=M, N=N)
@@ -92,7 +94,6 @@ def _c_step_us(unzipdir, M, N, steps, repeat):
 
 def _peer_in_process(M, steps, repeat, min_s=0.2):
     """Build the pythonfmu peer for an M x M RIS and time it in the fmpy loop (us per step)."""
-    from .master import ControllerFMU
     source = PEER_SOURCE.read_text()
     if PEER_SIZE_LINE not in source:
         raise RuntimeError(f"{PEER_SOURCE} has no line '{PEER_SIZE_LINE}'")
@@ -122,7 +123,7 @@ def _peer_step_us(M, steps, repeat, min_s=0.2):
         import pythonfmu  # noqa: F401
     except ImportError:
         return None, "pythonfmu not installed (pip install \".[bench]\"): no peer baseline"
-    code = (f"from cosim.bench import _peer_in_process\n"
+    code = (f"from ris_predictive_control.cosim.bench import _peer_in_process\n"
             f"print('PEER', _peer_in_process({M}, {steps}, {repeat}, {min_s}))")
     out = _python(["-c", code], capture_output=True, text=True)
     lines = [line for line in out.stdout.splitlines() if line.startswith("PEER")]
@@ -147,8 +148,8 @@ def _instance_memory_kib(version, M, N, count=50):
     code = f"""
 import resource, tempfile
 from fmpy import extract, read_model_description
-from controller.fmu import fmu_path
-from cosim.master import ControllerFMU
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.cosim.engines.fmu import ControllerFMU
 path = fmu_path({version}); md = read_model_description(str(path)); d = tempfile.mkdtemp()
 extract(str(path), d)
 params = {{"M": {M}, "N": {N}}} if {version} == 3 else {{}}
@@ -214,24 +215,25 @@ def run_benchmarks(repeat=5, quick=False):
         if why:
             results["notes"].append(why)
             break
-    from .master import simulate_fmu_loop
-    from .scenarios import load_scenario
     ue1 = load_scenario("ue1", profile="paper-fit")
-    results["ue1_fmu_run_s"] = _median_time(lambda: simulate_fmu_loop(ue1), 1 if quick else repeat)
+    results["ue1_fmu_run_s"] = _median_time(lambda: simulate(ue1, engine="fmu"),
+                                            1 if quick else repeat)
     out = tempfile.mkdtemp(prefix="ris-bench-run-")
     try:
         start = time.perf_counter()
-        _python(["-m", "cosim.cli", "run", "ue1", "--profile", "paper-fit", "--out", out],
+        _python(["-m", "ris_predictive_control.cosim.cli", "run", "ue1", "--profile", "paper-fit", "--out", out],
                 check=True, capture_output=True)
         results["ue1_cli_s"] = time.perf_counter() - start
     finally:
         shutil.rmtree(out, ignore_errors=True)
     realizations = 10 if quick else 100
-    noise = ("from cosim.batch import simulate_batch\nfrom cosim.scenarios import load_scenario\n"
+    noise = ("from ris_predictive_control.cosim.run import simulate\n"
+             "from ris_predictive_control.cosim.scenarios import load_scenario\n"
              "import time\nt = time.perf_counter()\n"
              "for i, s in enumerate((0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100)):\n"
-             f"    simulate_batch(load_scenario('ue1', profile='paper-fit', sigma_n=s, t_d=0.02, "
-             f"realizations={realizations}, seed=i), ('ideal', 'naive', 'ops', 'opa'))\n"
+             f"    simulate(load_scenario('ue1', profile='paper-fit', sigma_n=s, t_d=0.02, "
+             f"realizations={realizations}, seed=i), ('ideal', 'naive', 'ops', 'opa'), "
+             f"'batch')\n"
              "print('STUDY', time.perf_counter() - t)")
     runs = [_subprocess_peak(noise) for _ in range(1 if quick else 3)]
     study = [float(next(l.split()[1] for l in out.splitlines() if l.startswith("STUDY")))

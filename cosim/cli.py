@@ -5,11 +5,19 @@ line ``ris-cosim: error: ...`` and exit with status 2, without a traceback.
 """
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
 
-from .scenarios import DEFAULT_PROFILE, SCHEMES, available_scenarios, load_profiles, load_scenario
+from tqdm import tqdm
+
+from .bench import run_benchmarks, table
+from .cli_studies import add_commands
+from .fmu_info import describe
+from .report import loss_table, write_all
+from .run import ENGINES, SCHEMES, check_schemes, simulate
+from .scenarios import DEFAULT_PROFILE, available_scenarios, load_profiles, load_scenario
 
 
 class UsageError(Exception):
@@ -22,7 +30,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _modes(text):
-    from .reference import check_schemes
     modes = [m.strip() for m in text.split(",") if m.strip()]
     if not modes:
         raise argparse.ArgumentTypeError(f"no mode given in {text!r}")
@@ -40,9 +47,10 @@ def _parser():
     run.add_argument("scenario", help="shipped scenario name (see `ris-cosim scenarios`) or .json file")
     run.add_argument("--profile", default=DEFAULT_PROFILE, choices=sorted(load_profiles()))
     run.add_argument("--modes", type=_modes, default=list(SCHEMES), help="comma list, e.g. ideal,naive,ops,opa")
-    run.add_argument("--engine", default="fmu", choices=["fmu", "reference", "batch"],
+    run.add_argument("--engine", default="fmu", choices=list(ENGINES),
                      help="fmu: the controller FMU via fmpy (default); reference: the Python "
-                          "closed loop; batch: the same, organised for throughput")
+                          "closed loop, vectorised; batch: the same, organised for throughput; "
+                          "blocks: the FMU engine's loop with the Python controller")
     run.add_argument("--fmi", type=int, default=2, choices=[2, 3])
     run.add_argument("--sigma-n", type=float, help="localizer noise std, m")
     run.add_argument("--td", type=float, help="control delay t_d, s")
@@ -60,13 +68,11 @@ def _parser():
     bench.add_argument("--json", action="store_true", help="print the results as JSON")
     bench.add_argument("--quick", action="store_true", help="short runs (a smoke test)")
     bench.add_argument("--repeat", type=int, default=5)
-    from .cli_studies import add_commands
     add_commands(sub)               # sweep, delay-analysis, report
     return p
 
 
 def _progress(total):
-    from tqdm import tqdm
     bar = tqdm(total=total, unit="run", desc="realisations", disable=total < 2, file=sys.stderr)
 
     def update(done, _total):
@@ -89,22 +95,17 @@ def _run(args):
         probe.unlink()
     except OSError as exc:
         raise UsageError(f"cannot write to output folder {out}: {exc.strerror}") from None
-    progress = _progress(scenario.config.realizations)
-    if args.engine == "reference":
-        from .reference import simulate
-        result = simulate(scenario, args.modes, progress=progress)
-    elif args.engine == "batch":
-        from .batch import simulate_batch
-        result = simulate_batch(scenario, args.modes, progress=progress)
-    else:
-        from .master import simulate_fmu_loop
-        result = simulate_fmu_loop(scenario, args.modes, fmi_version=args.fmi, progress=progress)
-    from .report import loss_table, write_all
+    options = {"fmi_version": args.fmi} if args.engine == "fmu" else {}
+    result = simulate(scenario, args.modes, args.engine, progress=_progress(
+        scenario.config.realizations), **options)
     write_all(result, out)
     print(f"{scenario.name} ({scenario.profile}, engine {result.engine}"
           f"{', FMI ' + str(args.fmi) if result.engine == 'fmu' else ''}): "
           f"{scenario.config.n_steps} steps x {scenario.config.realizations} realisation(s) "
           f"in {result.wall_s:.2f} s")
+    python = [m for m, e in result.extra["engines"].items() if e == "python"]
+    if result.engine == "fmu" and python:
+        print(f"note: the FMU has no mode {', '.join(python)}; ran in the Python controller")
     print("loss vs ideal (dB):")
     print(loss_table(result))
     print(f"wrote {out / 'summary.json'}, {out / 'timeseries.csv'}, {out / 'power.png'}, "
@@ -117,13 +118,10 @@ def _scenarios(_args):
 
 
 def _fmu(_args):
-    from .fmu_info import describe
     print(describe())
 
 
 def _bench(args):
-    import json
-    from .bench import run_benchmarks, table
     results = run_benchmarks(repeat=args.repeat, quick=args.quick)
     print(json.dumps(results, indent=2) if args.json else table(results))
 

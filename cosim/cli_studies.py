@@ -4,30 +4,33 @@
 parsed arguments. Bad user input raises ValueError (printed as one line, exit status 2).
 """
 
+import argparse
 import sys
 from pathlib import Path
 
-from controller import constants as k
+from ..physics import constants as k
+from ..physics.checks import check_count, check_positive
+from .delay_analysis import run_analysis, table_markdown
+from .results_report import run_report
+from .run import ENGINES
+from .sweep.execute import run_sweep
+from .sweep.store import summary_table
+from .sweep.study import available_studies, load_study
 
 
 def _positive_int(text):
     try:
-        value = int(text)
+        return check_count("the value", int(text))
     except ValueError:
-        value = 0
-    if value < 1:
-        import argparse
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
 
 
 def add_commands(subparsers):
     """Add ``sweep``, ``delay-analysis`` and ``report`` to an argparse subparsers object."""
-    from .sweep import ENGINES
     sweep = subparsers.add_parser("sweep", help="run a study (a grid of runs) and plot it")
     sweep.add_argument("study", help="shipped study name (see docs/studies.md) or .json file; "
                                      "'list' lists them")
-    sweep.add_argument("--engine", default="reference", choices=ENGINES)
+    sweep.add_argument("--engine", default="reference", choices=list(ENGINES))
     sweep.add_argument("--out", help="output folder (default out/studies/STUDY)")
     sweep.add_argument("--workers", type=_positive_int, default=2,
                        help="local worker processes (default 2; 1 runs in this process)")
@@ -51,7 +54,7 @@ def add_commands(subparsers):
     report.add_argument("--out", default="docs/results",
                         help="folder of the studies' results; the report is OUT.md")
     report.add_argument("--quick", action="store_true", help="reduced studies (for a smoke test)")
-    report.add_argument("--engine", default="reference", choices=ENGINES)
+    report.add_argument("--engine", default="reference", choices=list(ENGINES))
     report.add_argument("--workers", type=_positive_int, default=2)
     report.add_argument("--scheduler", help="address of a running Dask scheduler")
     report.add_argument("--studies", help="comma list of studies (default: all)")
@@ -61,7 +64,6 @@ def add_commands(subparsers):
 
 
 def _sweep(args):
-    from .sweep import available_studies, load_study, run_sweep, summary_table
     if args.study == "list":
         for name in available_studies():
             study = load_study(name)
@@ -81,12 +83,10 @@ def _sweep(args):
 
 
 def _delay_analysis(args):
-    from .delay_analysis import run_analysis, table_markdown
-    for name, value in (("--tm", args.tm), ("--td", args.td)):
-        if not value > 0:
-            raise ValueError(f"{name} must be > 0 s, got {value}")
-    if any(not s >= 0 for s in args.sigma_n):
-        raise ValueError(f"--sigma-n values must be >= 0 m, got {args.sigma_n}")
+    check_positive("--tm", args.tm, "s")
+    check_positive("--td", args.td, "s")
+    for s in args.sigma_n:
+        check_positive("--sigma-n", s, "m", allow_zero=True)
     result = run_analysis(args.out, T_M=args.tm, t_d=args.td, sigma_values=tuple(args.sigma_n))
     print(table_markdown(result["rows"]))
     print(f"wrote {', '.join(str(p) for p in result['figures'])}, {result['table_csv']}, "
@@ -94,8 +94,6 @@ def _delay_analysis(args):
 
 
 def _report(args):
-    from .results_report import run_report
-    from .sweep import available_studies
     studies = None
     if args.studies:
         studies = [s.strip() for s in args.studies.split(",") if s.strip()]

@@ -26,10 +26,14 @@ import csv
 import json
 from pathlib import Path
 
+import control
 import numpy as np
 from scipy.linalg import solve_discrete_lyapunov
 
-from controller import constants as k
+from ..controller import kalman
+from ..physics import constants as k
+from .files import atomic_write
+from .plots import plot_analysis
 
 FIR_MODES = ("naive", "ops", "opa")
 KALMAN_MODELS = {"kf-cv": "cv", "kf-ca": "ca"}
@@ -70,7 +74,6 @@ def noise_gain_closed_form(mode, alpha):
 
 def fir_system(mode, tau, T_M):
     """The FIR predictor as a discrete transfer function (dt = T_M): sum h_i z^-i."""
-    import control
     h = fir_coefficients(mode, tau, T_M)
     den = np.zeros(len(h))
     den[0] = 1.0
@@ -96,10 +99,8 @@ def kalman_steady_state(mode, T_M, sigma_n, opts=None):
     -------
     dict
         ``F``, ``Q``, ``K`` (filter gain, (n, 1)), ``A`` = (I - K H) F, ``P`` (a priori
-        covariance), ``density`` (of the Q rule in :mod:`controller.kalman`).
+        covariance), ``density`` (of the Q rule in :mod:`~ris_predictive_control.controller.kalman`).
     """
-    import control
-    from controller import kalman
     opts = opts or kalman.current_options()
     q_cv, q_ca = kalman.densities(T_M, opts)
     model = KALMAN_MODELS.get(mode)
@@ -121,7 +122,6 @@ def kalman_steady_state(mode, T_M, sigma_n, opts=None):
 
 def kalman_system(mode, tau, T_M, sigma_n, opts=None):
     """Steady-state Kalman predictor y -> r_hat(t_q + tau) as a discrete state-space system."""
-    import control
     ss = kalman_steady_state(mode, T_M, sigma_n, opts)
     A, K = ss["A"], ss["K"]
     c = np.array([[1.0, tau, tau * tau / 2][:len(A)]])
@@ -130,7 +130,6 @@ def kalman_system(mode, tau, T_M, sigma_n, opts=None):
 
 def noise_gain(system):
     """White-noise gain of a stable discrete SISO system: its H2 norm (std out / std in)."""
-    import control
     sys = control.ss(system)
     A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
     if A.size == 0:
@@ -141,7 +140,6 @@ def noise_gain(system):
 
 def response(system, omega):
     """Complex frequency response G(exp(j w T_M)) at ``omega`` rad/s."""
-    import control
     fr = control.frequency_response(system, omega)
     return np.asarray(fr.magnitude).reshape(-1) * np.exp(1j * np.asarray(fr.phase).reshape(-1))
 
@@ -171,7 +169,8 @@ def analyse(T_M=k.T_M, t_d=k.T_D, sigma_values=(0.1, 1.0), n_omega=400, opts=Non
     dict
         ``omega`` (rad/s, up to Nyquist pi / T_M), ``taus``, ``rows`` (the table: label, tau,
         noise gain, closed form, |E| at 0.1 and 0.5 Nyquist, bandwidth), ``curves``
-        {tau: [(label, G, E)]}.
+        {tau: [(label, G, E)]}, ``pade_phase`` {tau: {order: unwrapped phase (rad) of 1 / Pade
+        of the delay}}, ``gain_curves`` {label: (tau / T_M, noise gain, dashed)}.
     """
     nyquist = np.pi / T_M
     omega = np.linspace(nyquist / n_omega, nyquist, n_omega)
@@ -191,77 +190,33 @@ def analyse(T_M=k.T_M, t_d=k.T_D, sigma_values=(0.1, 1.0), n_omega=400, opts=Non
                          "err_0.1_nyquist": at[0.1], "err_0.5_nyquist": at[0.5],
                          "bandwidth_hz": bandwidth(omega, E) / (2 * np.pi)})
             curves[tau].append((label, G, E))
-    return {"omega": omega, "taus": taus, "rows": rows, "curves": curves, "T_M": T_M, "t_d": t_d}
+    return {"omega": omega, "taus": taus, "rows": rows, "curves": curves, "T_M": T_M, "t_d": t_d,
+            "pade_phase": {tau: pade_advance_phase(tau, omega) for tau in taus},
+            "gain_curves": noise_gain_curves(T_M, sigma_values, opts)}
 
 
-def _colour(label):
-    from .results_report import MODE_COLOURS
-    return MODE_COLOURS.get(label.split(" ")[0])
+def pade_advance_phase(tau, omega):
+    """Unwrapped phase (rad) at ``omega`` of the advance exp(s tau) as 1 / (Pade approximant of
+    the delay), for each order in PADE_ORDERS."""
+    out = {}
+    for n in PADE_ORDERS:
+        num, den = control.pade(tau, n)
+        fr = control.frequency_response(control.tf(den, num), omega)
+        out[n] = np.unwrap(np.asarray(fr.phase).reshape(-1))
+    return out
 
 
-def plot_analysis(result, out_dir):
-    """Write ``frequency_response.png``, ``noise_gain.png``; returns their paths."""
-    import control
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .sweep import save_figure
-    out_dir = Path(out_dir)
-    omega, T_M = result["omega"], result["T_M"]
-    f = omega / (2 * np.pi)
-    fig, axes = plt.subplots(3, 2, figsize=(12, 10), sharex=True)
-    for col, tau in enumerate(result["taus"]):
-        ax_m, ax_p, ax_e = axes[:, col]
-        ideal_phase = np.degrees(omega * tau)
-        ax_p.plot(f, ideal_phase, color="black", lw=2, label=f"ideal advance exp(j w {tau * 1e3:g} ms)")
-        for n in PADE_ORDERS:
-            num, den = control.pade(tau, n)
-            pade = control.tf(den, num)            # the advance = 1 / (Pade of the delay)
-            fr = control.frequency_response(pade, omega)
-            ax_p.plot(f, np.degrees(np.unwrap(np.asarray(fr.phase).reshape(-1))), color="gray",
-                      lw=0.8, ls=":", label=f"1 / Pade({n}) of the delay")
-        ax_m.axhline(1.0, color="black", lw=2, label="ideal |exp(j w tau)| = 1")
-        for i, (label, G, E) in enumerate(result["curves"][tau]):
-            ls = "-" if "sigma_n 1" not in label else "--"
-            ax_m.plot(f, np.abs(G), color=_colour(label), ls=ls, lw=1.1, label=label)
-            ax_p.plot(f, np.degrees(np.unwrap(np.angle(G))), color=_colour(label), ls=ls, lw=1.1)
-            ax_e.plot(f, np.abs(E), color=_colour(label), ls=ls, lw=1.1, label=label)
-        ax_m.set(title=f"tau = {tau * 1e3:g} ms ({'t_d' if col == 0 else 'T_M + t_d'})",
-                 ylabel="|G|")
-        ax_p.set(ylabel="phase (deg)")
-        ax_e.set(ylabel="|G - exp(j w tau)|", xlabel="frequency of the motion (Hz)", yscale="log")
-        for ax in (ax_m, ax_p, ax_e):
-            ax.grid(alpha=0.3, which="both")
-        ax_m.legend(fontsize=6)
-        ax_p.legend(fontsize=6)
-    fig.suptitle(f"Predictors as filters on the fixes (T_M = {T_M * 1e3:g} ms), up to the "
-                 f"Nyquist frequency {1 / (2 * T_M):g} Hz", fontsize=10)
-    fig.tight_layout()
-    paths = [out_dir / "frequency_response.png"]
-    save_figure(fig, paths[0])
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    alphas = np.linspace(0, 2.0, 81)
-    for m in FIR_MODES:
-        ax.plot(alphas, [noise_gain_closed_form(m, a) for a in alphas], color=_colour(m), label=m)
-    sigmas = sorted({r["sigma_n_m"] for r in result["rows"] if r["sigma_n_m"] is not None})
+def noise_gain_curves(T_M, sigma_values, opts=None, alphas=np.linspace(0, 2.0, 81)):
+    """Noise gain against the look-ahead tau / T_M: closed forms for naive / OPS / OPA, the
+    steady-state Kalman filters at every fifth point -> {label: (alphas, gains, dashed)}."""
+    out = {m: (alphas, [noise_gain_closed_form(m, a) for a in alphas], False) for m in FIR_MODES}
+    sigmas = sorted(sigma_values)
     for mode in KALMAN_MODELS:
         for s in sigmas:
-            g = [noise_gain(kalman_system(mode, a * T_M, T_M, s)) for a in alphas[::4]]
-            ax.plot(alphas[::4], g, color=_colour(mode), ls="--" if s != sigmas[0] else "-",
-                    label=f"{mode} (sigma_n {s:g} m)")
-    for tau in result["taus"]:
-        ax.axvline(tau / T_M, color="gray", lw=0.8, ls=":")
-    ax.set(xlabel="look-ahead tau / T_M", ylabel="white-noise gain (std r_hat / std fix)",
-           yscale="log", title="Noise gain of the predictors")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    paths.append(out_dir / "noise_gain.png")
-    save_figure(fig, paths[1])
-    plt.close(fig)
-    return paths
+            out[f"{mode} (sigma_n {s:g} m)"] = (
+                alphas[::4], [noise_gain(kalman_system(mode, a * T_M, T_M, s, opts))
+                              for a in alphas[::4]], s != sigmas[0])
+    return out
 
 
 def table_markdown(rows):
@@ -285,7 +240,6 @@ def run_analysis(out_dir, T_M=k.T_M, t_d=k.T_D, sigma_values=(0.1, 1.0)):
     dict
         ``rows``, ``figures`` (paths), ``table_md``, ``table_csv`` (paths).
     """
-    from .report import atomic_write
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

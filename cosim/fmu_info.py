@@ -2,7 +2,7 @@
 
 from fmpy import read_model_description
 
-from controller.fmu import fmu_path
+from ..controller.fmu import fmu_path
 
 
 def interface_rows(model):

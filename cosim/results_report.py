@@ -1,24 +1,23 @@
-"""Study figures and the results report (``ris-cosim report``).
+"""The results report (``ris-cosim report``).
 
-:func:`plot_study` draws a study's figure in the style of the paper's (loss curves, loss over
-time, loss surfaces). :func:`run_report` runs every shipped study (resuming what is already in
-the output folder), the delay analysis, and writes one Markdown file that puts, for each figure
+:func:`run_report` runs every shipped study (resuming what is already in the output folder),
+the delay analysis, and writes one Markdown file that puts, for each figure
 and table of the paper, the paper's value next to ours under both profiles, with the reference
 predictors' rows beside them.
 """
 
-import json
 import math
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .report import COLOURS, atomic_write
+from ..physics.datafiles import read_json
+from .delay_analysis import run_analysis
+from .files import atomic_write
+from .sweep.execute import run_sweep
+from .sweep.study import available_studies, load_study
 
-MODE_COLOURS = {**COLOURS, "kf-cv": "tab:orange", "kf-ca": "tab:purple", "imm": "tab:brown",
-                "adaptive": "tab:cyan"}
-MODE_STYLES = {"kf-cv": "--", "kf-ca": "--", "imm": "-.", "adaptive": "-"}
 PAPER_MODES = ("naive", "ops", "opa")
 REPORT_ORDER = ("noise", "tm", "td", "tdhat", "cars", "drone", "gauss-markov", "goal", "ue1-goal",
                 "q-sensitivity")
@@ -69,122 +68,6 @@ def fmt(value):
     if value != 0 and abs(value) < 0.01:
         return f"{value:.2g}"
     return f"{value:.3f}" if abs(value) < 10 else f"{value:.2f}"
-
-
-# --- figures ----------------------------------------------------------------------------------
-
-def _panels(study, records, names):
-    """Group records by the values of the parameters ``names``: [(title, records)]."""
-    if not names:
-        return [("", records)]
-    groups = {}
-    for r in records:
-        key = tuple(r["params"].get(n) for n in names)
-        groups.setdefault(key, []).append(r)
-    return [(", ".join(f"{n} = {v}" for n, v in zip(names, key)), recs)
-            for key, recs in groups.items()]
-
-
-def _label_of(study, window):
-    return f"average loss vs ideal (dB), {window} window"
-
-
-def plot_study(study, records, path):
-    """Draw the study's figure (kind ``lines``, ``series`` or ``surface``) into ``path``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .sweep import save_figure
-    plot = study.plot
-    kind = plot.get("kind", "lines")
-    window = plot.get("window", "whole")
-    panels = _panels(study, records, list(plot.get("panels", [])))
-    modes = [m for m in plot.get("modes", study.modes) if m in study.modes]
-    n = len(panels)
-    cols = min(n, plot.get("columns", 2))
-    rows = math.ceil(n / cols)
-    subplot_kw = {"projection": "3d"} if kind == "surface" else {}
-    fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 4.6 * rows), squeeze=False,
-                             subplot_kw=subplot_kw)
-    for ax, (title, recs) in zip(axes.flat, panels):
-        if kind == "lines":
-            _draw_lines(ax, study, recs, modes, window)
-        elif kind == "series":
-            _draw_series(ax, study, recs, modes)
-        else:
-            _draw_surface(ax, study, recs, modes, window)
-        ax.set_title(title, fontsize=9)
-    for ax in list(axes.flat)[n:]:
-        ax.set_visible(False)
-    fig.suptitle(f"{study.name}: {study.description}"[:140], fontsize=9)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-
-
-def _draw_lines(ax, study, recs, modes, window):
-    plot = study.plot
-    x = plot["x"]
-    others = [a for a in study.axes if a != x and a not in plot.get("panels", [])]
-    groups = _panels(study, recs, others)
-    styles = ["-", "--", ":", "-."]
-    for gi, (gtitle, grecs) in enumerate(groups):
-        grecs = sorted(grecs, key=lambda r: r["params"][x])
-        xs = [r["params"][x] for r in grecs]
-        for m in modes:
-            ys = [r["losses_db"][m].get(window) for r in grecs]
-            ys = [np.nan if y is None else y for y in ys]
-            label = m if not gtitle else f"{m} ({gtitle})"
-            ax.plot(xs, ys, marker="o", ms=3, lw=1.2, color=MODE_COLOURS.get(m),
-                    ls=styles[gi % 4] if others else MODE_STYLES.get(m, "-"), label=label)
-    ax.set_xscale(plot.get("xscale", "linear"))
-    ax.set_yscale(plot.get("yscale", "linear"))
-    ax.set_xlabel(plot.get("xlabel", x))
-    ax.set_ylabel(plot.get("ylabel", _label_of(study, window)))
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2)
-
-
-def _draw_series(ax, study, recs, modes):
-    for r in recs:
-        s = r.get("series")
-        if not s:
-            continue
-        for m in modes:
-            ys = [np.nan if v is None else v for v in s[m]]
-            ax.plot(s["t"], ys, lw=1.1, color=MODE_COLOURS.get(m), ls=MODE_STYLES.get(m, "-"),
-                    label=m)
-    for name, span in study.plot.get("shade", {}).items():
-        ax.axvspan(*span, color="gray", alpha=0.12, label=name)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(study.plot.get("ylabel", "average loss P_i - P_x (dB)"))
-    ax.set_yscale(study.plot.get("yscale", "linear"))
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-
-
-def _draw_surface(ax, study, recs, modes, window):
-    plot = study.plot
-    xn, yn = plot["x"], plot["y"]
-    xs = sorted({r["params"][xn] for r in recs})
-    ys = sorted({r["params"][yn] for r in recs})
-    tx = np.log10 if plot.get("xscale") == "log" else (lambda v: np.asarray(v, float))
-    ty = np.log10 if plot.get("yscale") == "log" else (lambda v: np.asarray(v, float))
-    X, Y = np.meshgrid(tx(xs), ty(ys), indexing="ij")
-    index = {(r["params"][xn], r["params"][yn]): r for r in recs}
-    for m in modes:
-        Z = np.full(X.shape, np.nan)
-        for i, xv in enumerate(xs):
-            for j, yv in enumerate(ys):
-                r = index.get((xv, yv))
-                if r is not None and r["losses_db"][m].get(window) is not None:
-                    Z[i, j] = r["losses_db"][m][window]
-        ax.plot_surface(X, Y, Z, color=MODE_COLOURS.get(m), alpha=0.45, linewidth=0.3,
-                        edgecolor=MODE_COLOURS.get(m), label=m)
-    ax.set_xlabel(("log10 " if plot.get("xscale") == "log" else "") + plot.get("xlabel", xn))
-    ax.set_ylabel(("log10 " if plot.get("yscale") == "log" else "") + plot.get("ylabel", yn))
-    ax.set_zlabel("loss (dB)")
-    ax.legend(fontsize=7)
 
 
 # --- the paper comparison ---------------------------------------------------------------------
@@ -336,7 +219,6 @@ def goal_markdown(rows, ue1_rows, tolerance=0.05):
 
 def report_studies():
     """Shipped studies in report order (the paper's figure order, then the extra ones)."""
-    from .sweep import available_studies
     names = available_studies()
     return [n for n in REPORT_ORDER if n in names] + [n for n in names if n not in REPORT_ORDER]
 
@@ -358,7 +240,7 @@ def run_report(out_dir, quick=False, engine="reference", workers=2, scheduler=No
     quick : bool
         Use the studies' ``quick`` variants (small grids, few realisations, short runs).
     engine, workers, scheduler, progress
-        As :func:`cosim.sweep.run_sweep`.
+        As :func:`~ris_predictive_control.cosim.sweep.execute.run_sweep`.
     studies : list of str, optional
         Only these studies (default: all shipped).
     md_path : path, optional
@@ -369,8 +251,6 @@ def run_report(out_dir, quick=False, engine="reference", workers=2, scheduler=No
     Path
         The Markdown file written.
     """
-    from .delay_analysis import run_analysis
-    from .sweep import load_study, run_sweep
     start = time.perf_counter()
     out_dir = Path(out_dir)
     md_path = Path(md_path) if md_path else markdown_path(out_dir)
@@ -400,12 +280,12 @@ def run_report(out_dir, quick=False, engine="reference", workers=2, scheduler=No
         f"(engine `{engine}`) in {total:.0f} s"
         f"{' (QUICK: reduced grids and realisations, not the published set-up)' if quick else ''}.",
         "Each study is a data file in `cosim/studies/`; the numbers below are read from "
-        "`<study>/results.json`. Profiles (PHYSICS.md section 9): `paper-fit` = UE1 with x and y "
+        "`<study>/results.json`. Profiles (docs/physics.md section 9): `paper-fit` = UE1 with x and y "
         "swapped, the paper's printed power model, ideal reflection, 1.5 s - the set-up that "
         "reproduces the published UE1 numbers; `as-printed` = the scenario as printed, coherent "
         "power, varactor reflection. Modes marked (reference) are not in the paper: "
         "Kalman filters (`controller/kalman.py`, see docs/studies.md for the Q rule).", "",
-        "Known differences (PHYSICS.md 9, 10): the high-noise plateau (paper 17.8 dB, ours about "
+        "Known differences (docs/physics.md sections 9, 10): the high-noise plateau (paper 17.8 dB, ours about "
         "28 dB under `paper-fit`) is not reproduced; the UE2 car profiles are physical surrogates "
         "of the unpublished measurements and UE3 is a synthetic stand-in for TII flight 18a, so "
         "their numbers can only agree in trend; `as-printed` UE1 moves along the RIS normal and "
@@ -437,4 +317,4 @@ def delay_markdown(delay, base):
 
 def load_results(path):
     """Records of a study's ``results.json``."""
-    return json.loads(Path(path).read_text())["points"]
+    return read_json(path, "study results")["points"]

@@ -3,26 +3,26 @@
 Resolution order of a run's parameters, later wins: the defaults of :class:`RunConfig`, the
 profile's parameters, the scenario's ``parameters``, the scenario's entry for the profile
 (``profiles.<name>``, which may also change the trajectory and the duration), and finally the
-caller's explicit overrides. A profile therefore only sets defaults (PHYSICS.md section 9).
+caller's explicit overrides. A profile therefore only sets defaults (docs/physics.md section 9).
 """
 
 import copy
 import dataclasses
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from controller import constants as k
-from plant import trajectories
-from plant.backscatter import POWER_MODELS, REFLECTION_MODELS, check_choice
-from plant.motion import integrate_motion
+from ..physics import constants as k
+from ..physics.checks import check_choice, check_count, check_positive
+from ..physics.datafiles import read_json
+from ..plant import trajectories
+from ..plant.backscatter import POWER_MODELS, REFLECTION_MODELS
+from ..plant.motion import integrate_motion
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 PROFILE_FILE = Path(__file__).parent / "profiles.json"
 DEFAULT_PROFILE = "as-printed"
-SCHEMES = ("ideal", "naive", "ops", "opa")
 
 # trajectory kind -> its required keys and their shapes: int n for n numbers, "number", "text"
 TRAJECTORY_KEYS = {
@@ -119,6 +119,10 @@ class RunConfig:
 
     # default look-ahead cap: the FMU's 1 s, or ten fix periods when T_M is long
     HORIZON_PERIODS = 10
+    UNITS = {"duration": "s", "T": "s", "T_M": "s", "frequency": "Hz", "p_tx": "W",
+             "horizon": "s", "t_d": "s", "t_d_hat": "s", "sigma_n": "m", "jitter": "s",
+             "dropout": ""}
+    MAY_BE_ZERO = ("t_d", "t_d_hat", "sigma_n", "jitter", "dropout")
 
     def __post_init__(self):
         if self.t_d_hat is None:
@@ -131,21 +135,12 @@ class RunConfig:
                 raise ValueError(f"{f.name} must be a number, got {value!r}")
         if not (isinstance(self.r_tx, (list, tuple)) and all(map(_is_number, self.r_tx))):
             raise ValueError(f"r_tx must have 3 components (m), got {self.r_tx!r}")
-        for name in ("duration", "T", "T_M", "frequency", "p_tx", "horizon"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("t_d", "t_d_hat", "sigma_n", "jitter", "dropout"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        for name, unit in self.UNITS.items():
+            check_positive(name, getattr(self, name), unit, allow_zero=name in self.MAY_BE_ZERO)
         check_choice("power model", self.power, POWER_MODELS)
         check_choice("reflection model", self.reflection, REFLECTION_MODELS)
         for name in ("M", "N", "realizations"):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-            setattr(self, name, int(value))
+            setattr(self, name, check_count(name, getattr(self, name)))
         self.r_tx = tuple(float(x) for x in self.r_tx)
         if len(self.r_tx) != 3:
             raise ValueError("r_tx must have 3 components (m)")
@@ -160,18 +155,9 @@ class RunConfig:
         return dataclasses.asdict(self)
 
 
-def _read_json(path, what):
-    try:
-        return json.loads(Path(path).read_text())
-    except OSError as exc:
-        raise ValueError(f"cannot read {what} {path}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{what} {path} is not valid JSON: {exc}") from None
-
-
 def load_profiles():
     """The named profiles: dict name -> {"description", "parameters"}."""
-    return _read_json(PROFILE_FILE, "profile file")
+    return read_json(PROFILE_FILE, "profile file")
 
 
 def shipped_names(folder):
@@ -289,7 +275,7 @@ def load_scenario(name, profile=DEFAULT_PROFILE, trajectory=None, **overrides):
     if profile not in profiles:
         raise ValueError(f"unknown profile {profile!r}; expected one of {', '.join(profiles)}")
     path = data_file(name, SCENARIO_DIR, "scenario")
-    data = _read_json(path, "scenario file")
+    data = read_json(path, "scenario file")
     _check_scenario_file(path, data)
     specific = data.get("profiles", {}).get(profile, {})
     check_trajectory(f"scenario file {path}", data["trajectory"])

@@ -10,7 +10,8 @@ Timing note: ``simulate_fmu`` applies the inputs at t_k, calls ``doStep(t_k, T)`
 outputs at t_k + T. The controller's outputs are the setting for the FMU's current time from the
 inputs as set, so each recorded row at t_{k+1} is the prediction for t_{k+1} made from the fixes
 applied up to t_k: a fix that arrives at t_{k+1} shows from the row at t_{k+2} on. A master that
-sets the inputs and reads the outputs *before* each doStep (``cosim.master``) has no such lag.
+sets the inputs and reads the outputs *before* each doStep (the ``fmu`` engine,
+``ris_predictive_control.cosim.engines.fmu``) has no such lag.
 
 Run:  python examples/simulate_fmu_from_csv.py [--mode ops] [--fmi 2]
 (``--write-fixes`` regenerates ue1_fixes.csv from the scenario.)
@@ -23,17 +24,17 @@ import numpy as np
 from fmpy import simulate_fmu
 from fmpy.util import read_csv
 
-from controller.fmu import fmu_path
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.controller.observer import MODE_NUMBERS
+from ris_predictive_control.cosim.scenarios import load_scenario
+from ris_predictive_control.plant.localizer import sample_fixes
 
 HERE = Path(__file__).parent
 FIXES = HERE / "ue1_fixes.csv"
-MODE_VALUES = {"naive": 1, "ops": 2, "opa": 3}     # the FMU's `Mode` enumeration
 
 
 def write_fixes(path=FIXES):
     """Write UE1's fixes (paper-fit, sigma_n = 0.1 m, seed 0) in the step format described above."""
-    from cosim.scenarios import load_scenario
-    from plant.localizer import sample_fixes
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.1, seed=0)
     t, p = sc.true_positions()
     fix_t, fix_y = sample_fixes(t, p, sc.config.T_M, sc.config.sigma_n, seed=0)
@@ -57,12 +58,12 @@ def run(mode="opa", fmi_version=2, fixes=FIXES, stop_time=1.5, step=1e-3):
     outputs = ["r_hat[1]", "r_hat[2]", "r_hat[3]", "T_A"]
     return simulate_fmu(str(fmu_path(fmi_version)), start_time=0.0, stop_time=stop_time,
                         step_size=step, output_interval=step, input=signals,
-                        start_values={"mode": MODE_VALUES[mode]}, output=outputs)
+                        start_values={"mode": MODE_NUMBERS[mode]}, output=outputs)
 
 
 def main():
     parser = argparse.ArgumentParser(description="controller FMU + fmpy.simulate_fmu + a CSV")
-    parser.add_argument("--mode", default="opa", choices=sorted(MODE_VALUES))
+    parser.add_argument("--mode", default="opa", choices=sorted(MODE_NUMBERS))
     parser.add_argument("--fmi", type=int, default=2)
     parser.add_argument("--write-fixes", action="store_true")
     args = parser.parse_args()

@@ -173,7 +173,7 @@ foreach(version 2 3)
 endforeach()
 
 add_custom_target(${MODEL_NAME}_fmus ALL DEPENDS ${fmu_files})
-install(FILES ${fmu_files} DESTINATION controller/fmu)
+install(FILES ${fmu_files} DESTINATION ris_predictive_control/controller/fmu)
 
 if(RIS_FMU_BUILD_TESTS AND UNIX)
     add_executable(fmu_harness tests/harness.c tests/badinputs.c)

@@ -1,4 +1,5 @@
-"""BS-RIS-UE backscatter power (Appendix A, PHYSICS.md section 7) and the two reflection models.
+"""BS-RIS-UE backscatter power (Appendix A; docs/physics.md section 7) and the two reflection
+models.
 
 Per cell: G_t = cos^q(theta_tx) / int_0^{pi/2} cos^q, G_r = 0.71199 cos^2((pi/2) cos theta_rx) /
 sin^2 theta_rx (dipole along z), sigma = (4 pi D^4 / lambda^2) cos^2(theta_t) sinc^2((k0 D / 2)
@@ -15,22 +16,14 @@ was computed for) and ``varactor`` (Gamma(V) of the cell model for the applied v
 import numpy as np
 from scipy.special import beta
 
-from controller import constants as k
-from controller.beamformer import phases
-from controller.cell import CellParameters, reflection_coefficient
-from controller.geometry import RISGeometry, distances
-
+from ..physics import constants as k
+from ..physics.cell import CellParameters, reflection_coefficient
+from ..physics.checks import check_choice
+from ..physics.geometry import RISGeometry, coherent_phases, distances
 from .blocks import Block
 
 POWER_MODELS = ("coherent", "paper")
 REFLECTION_MODELS = ("ideal", "varactor")
-
-
-def check_choice(name, value, choices):
-    """Return ``value`` if it is in ``choices``, else raise a ValueError naming them."""
-    if value not in choices:
-        raise ValueError(f"unknown {name} {value!r}; expected one of {', '.join(choices)}")
-    return value
 
 
 def _sin_from_cos(c):
@@ -154,7 +147,7 @@ class Backscatter(Block):
         ch = self.channel
         terms = ch.terms_at(self.u("p"))
         if self.reflection == "ideal":
-            phi = phases(ch.geometry, ch.r_tx, self.u("r_hat"), ch.tx_distances)
+            phi = coherent_phases(ch.geometry, ch.r_tx, self.u("r_hat"), ch.tx_distances)
             g = reflected(terms, phi=phi)
         else:
             g = reflected(terms, gamma=reflection_coefficient(self.u("V"), self.cell))

@@ -1,4 +1,4 @@
-"""Control delay line (PHYSICS.md section 6).
+"""Control delay line (docs/physics.md section 6).
 
 The setting computed at step k takes effect at step k + d, d = round(t_d / T); until the first
 setting arrives the RIS holds the first setting computed (k = 0).
@@ -8,14 +8,13 @@ from collections import deque
 
 import numpy as np
 
+from ..physics.checks import check_positive
 from .blocks import Block
 
 
 def delay_steps(t_d, T):
     """d = round(t_d / T) >= 0 for a delay ``t_d`` s and step ``T`` s."""
-    if not (np.isfinite(t_d) and t_d >= 0):
-        raise ValueError(f"t_d must be a finite number of seconds >= 0, got {t_d!r}")
-    return int(round(t_d / T))
+    return int(round(check_positive("t_d", t_d, "s", allow_zero=True) / check_positive("T", T, "s")))
 
 
 def delayed_index(n_steps, d):

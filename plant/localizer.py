@@ -1,4 +1,5 @@
-"""Localizer: sample-and-hold of the UE position every T_M with Gaussian noise (PHYSICS.md 5).
+"""Localizer: sample-and-hold of the UE position every T_M with Gaussian noise (docs/physics.md
+section 5).
 
 Fix q is y[q] = p(t_q) + n[q], n ~ N(0, sigma_n^2 I), the first at t = 0. Optional timing jitter
 (uniform, +/- ``jitter`` s, snapped to the step grid) and dropouts (each fix after the first lost
@@ -8,6 +9,7 @@ from separate streams of one seed, so adding jitter does not change the noise of
 
 import numpy as np
 
+from ..physics.checks import check_positive
 from .blocks import Block
 
 
@@ -33,8 +35,7 @@ def fix_steps(n_steps, T, T_M, jitter=0.0, dropout=0.0, rng=None):
     rng : numpy.random.Generator, optional
         Timing stream (needed when ``jitter`` or ``dropout`` is non-zero).
     """
-    if not (T > 0 and T_M > 0):
-        raise ValueError(f"T and T_M must be positive, got {T!r}, {T_M!r}")
+    T, T_M = check_positive("T", T, "s"), check_positive("T_M", T_M, "s")
     if T_M < T:
         raise ValueError(f"T_M ({T_M} s) must not be shorter than the step T ({T} s)")
     if not (0 <= dropout < 1) or jitter < 0:
@@ -82,8 +83,7 @@ def sample_fixes(t, p, T_M, sigma_n=0.0, seed=0, jitter=0.0, dropout=0.0):
 
 
 def _schedule(n_steps, T, T_M, sigma_n, seed, jitter, dropout):
-    if not (np.isfinite(sigma_n) and sigma_n >= 0):
-        raise ValueError(f"sigma_n must be a finite number >= 0 m, got {sigma_n!r}")
+    check_positive("sigma_n", sigma_n, "m", allow_zero=True)
     noise_rng, timing_rng = _streams(seed)
     steps = fix_steps(n_steps, T, T_M, jitter, dropout, timing_rng)
     return steps, noise_rng.standard_normal((len(steps), 3))

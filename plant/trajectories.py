@@ -2,7 +2,7 @@
 
 Every source is a plain numpy function of a time grid (or a step count) that returns
 accelerations (m/s^2) or positions (m); the UE motion block and the co-simulation masters
-consume them. See ``PHYSICS.md`` section 10 for the modelling decisions.
+consume them. See ``docs/physics.md`` section 10 for the modelling decisions.
 
 - UE2: :func:`car_acceleration` / :func:`car_speed`, a physical surrogate of the measured
   0-100 km/h tests (parameters in ``data/cars.json``, read by :func:`load_car_parameters`),
@@ -13,14 +13,15 @@ consume them. See ``PHYSICS.md`` section 10 for the modelling decisions.
 - UE4: :func:`gauss_markov_positions` / :func:`gauss_markov_kinematics`.
 """
 
-import csv
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import lfilter
+
+from ..physics.checks import check_count, check_positive, check_vector
+from ..physics.datafiles import check_increasing, read_csv, read_json
 
 # ---------------------------------------------------------------------------------------
 # Defaults and constants
@@ -58,9 +59,6 @@ ZERO_TO_100_KMH_MPS = 100.0 / 3.6
 
 ACCEL_CSV_COLUMNS = ("time_s", "accel_mps2")
 """Header of a user acceleration profile CSV."""
-
-ACCEL_CSV_COMMENT = "#"
-"""Lines of an acceleration CSV starting with this are ignored."""
 
 DRONE_SPAN_S = 6.0
 """Duration of the synthetic drone trajectory (s), like the 29-35 s window of flight 18a."""
@@ -130,20 +128,6 @@ def _uniform_step(t):
     return step
 
 
-def _as_vector3(value, name):
-    vector = np.asarray(value, dtype=float)
-    if vector.shape != (3,) or not np.all(np.isfinite(vector)):
-        raise ValueError(f"{name} must be 3 finite numbers (x, y, z), got {value!r}")
-    return vector
-
-
-def _as_positive(value, name):
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return value
-
-
 # ---------------------------------------------------------------------------------------
 # UE2: cars
 # ---------------------------------------------------------------------------------------
@@ -153,23 +137,15 @@ def _check_car_parameters(params, name="params"):
     missing = [key for key in CAR_PARAMETER_KEYS if key not in params]
     if missing:
         raise ValueError(f"{name} lacks the keys {missing}; a car needs {list(CAR_PARAMETER_KEYS)}")
+    positive = ("launch_coefficient_mps4", "a_max_mps2", "power_W", "mass_kg")
     for key in CAR_PARAMETER_KEYS:
-        if key == "shift_times_s":
-            continue
-        value = params[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{name}[{key!r}] must be a number, got {value!r}")
-        if not math.isfinite(value) or value < 0.0:
-            raise ValueError(f"{name}[{key!r}] must be finite and >= 0, got {value!r}")
-    for key in ("launch_coefficient_mps4", "a_max_mps2", "power_W", "mass_kg"):
-        if params[key] <= 0.0:
-            raise ValueError(f"{name}[{key!r}] must be > 0, got {params[key]!r}")
+        if key != "shift_times_s":
+            check_positive(f"{name}[{key!r}]", params[key], allow_zero=key not in positive)
     shifts = params["shift_times_s"]
-    if not isinstance(shifts, (list, tuple)) or not all(
-        isinstance(s, (int, float)) and not isinstance(s, bool) and math.isfinite(s) and s >= 0.0
-        for s in shifts
-    ):
+    if not isinstance(shifts, (list, tuple)):
         raise ValueError(f"{name}['shift_times_s'] must be a list of times >= 0 s, got {shifts!r}")
+    for s in shifts:
+        check_positive(f"{name}['shift_times_s']", s, "s", allow_zero=True)
 
 
 def load_car_parameters(name, path=None):
@@ -198,11 +174,7 @@ def load_car_parameters(name, path=None):
         or invalid.
     """
     path = CARS_JSON_PATH if path is None else Path(path)
-    with open(path, encoding="utf-8-sig") as handle:
-        try:
-            cars = json.load(handle)
-        except json.JSONDecodeError as error:
-            raise ValueError(f"{path}: not valid JSON ({error})") from None
+    cars = read_json(path, "car parameter file")
     if not isinstance(cars, dict):
         raise ValueError(f"{path}: expected a JSON object of cars by name")
     if name not in cars:
@@ -215,7 +187,7 @@ def load_car_parameters(name, path=None):
 
 
 def car_kinematics(t, params):
-    """Acceleration and speed of the 0-100 km/h car surrogate (PHYSICS.md section 10).
+    """Acceleration and speed of the 0-100 km/h car surrogate (docs/physics.md section 10).
 
     a[k] = min(c t_k^2, a_max, P / (m v[k])) - c_r g - rho CdA v[k]^2 / (2 m), the drive
     term (the min) being 0 during a gear-shift gap [t_s, t_s + gap). The speed follows the
@@ -342,50 +314,9 @@ def time_to_speed(t, v, target=ZERO_TO_100_KMH_MPS):
 
 
 def _read_acceleration_csv(path):
-    header = ",".join(ACCEL_CSV_COLUMNS)
-    times, accels, line_numbers = [], [], []
-    seen_header = False
-    try:
-        with open(path, encoding="utf-8-sig") as handle:
-            lines = handle.readlines()
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a UTF-8 text CSV file") from None
-    for number, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line or line.startswith(ACCEL_CSV_COMMENT):
-            continue
-        fields = [field.strip() for field in line.split(",")]
-        if not seen_header:
-            if tuple(fields) != ACCEL_CSV_COLUMNS:
-                raise ValueError(f"{path}, line {number}: expected the header {header!r}, got {line!r}")
-            seen_header = True
-            continue
-        if len(fields) != len(ACCEL_CSV_COLUMNS):
-            raise ValueError(
-                f"{path}, line {number}: expected {len(ACCEL_CSV_COLUMNS)} values ({header}), got {line!r}"
-            )
-        try:
-            time, accel = float(fields[0]), float(fields[1])
-        except ValueError:
-            raise ValueError(
-                f"{path}, line {number}: expected two numbers ({header}), got {line!r}"
-            ) from None
-        if not (math.isfinite(time) and math.isfinite(accel)):
-            raise ValueError(f"{path}, line {number}: NaN or infinite value in {line!r}")
-        times.append(time)
-        accels.append(accel)
-        line_numbers.append(number)
-    if not seen_header:
-        raise ValueError(f"{path}: no header line {header!r} found")
-    if len(times) < 2:
-        raise ValueError(f"{path}: needs at least two data rows, found {len(times)}")
-    times = np.array(times)
-    bad = np.flatnonzero(np.diff(times) <= 0.0)
-    if bad.size:
-        number = line_numbers[bad[0] + 1]
-        raise ValueError(f"{path}, line {number}: time_s must increase strictly (got {times[bad[0] + 1]:g} s "
-                         f"after {times[bad[0]]:g} s)")
-    return times, np.array(accels)
+    data, lines = read_csv(path, ACCEL_CSV_COLUMNS, "acceleration profile")
+    check_increasing(path, ACCEL_CSV_COLUMNS[0], data[:, 0], lines)
+    return data[:, 0], data[:, 1]
 
 
 def load_acceleration_csv(path, t):
@@ -459,7 +390,7 @@ def drone_kinematics(t, center=DRONE_CENTER_M):
         If t leaves [0, span] or center is not 3 finite numbers.
     """
     t = _as_time_vector(t)
-    center = _as_vector3(center, "center")
+    center = check_vector("center", center, "m")
     if np.min(t) < -TIME_TOLERANCE_S or np.max(t) > DRONE_SPAN_S + TIME_TOLERANCE_S:
         raise ValueError(
             f"the drone trajectory is defined on [0, {DRONE_SPAN_S}] s; t covers "
@@ -497,46 +428,10 @@ def drone_positions(t, center=DRONE_CENTER_M):
 
 def _read_tii_csv(path):
     """Return (elapsed_time (n,), positions (n, 3) as drone_x, drone_y, drone_z)."""
-    wanted = (TII_TIME_COLUMN,) + TII_POSITION_COLUMNS
-    try:
-        with open(path, encoding="utf-8-sig", newline="") as handle:
-            reader = csv.reader(handle)
-            header = [name.strip() for name in next(reader, [])]
-            missing = [name for name in wanted if name not in header]
-            if missing:
-                raise ValueError(
-                    f"{path}: missing the columns {missing}; a TII CSV needs {list(wanted)} "
-                    f"(found {len(header)} columns)"
-                )
-            columns = [header.index(name) for name in wanted]
-            rows, line_numbers = [], []
-            for row in reader:
-                number = reader.line_num
-                if not row:
-                    continue
-                try:
-                    values = [float(row[column]) for column in columns]
-                except (IndexError, ValueError):
-                    raise ValueError(
-                        f"{path}, line {number}: expected numbers in the columns {list(wanted)}"
-                    ) from None
-                if not all(math.isfinite(value) for value in values):
-                    raise ValueError(f"{path}, line {number}: NaN or infinite value in {list(wanted)}")
-                rows.append(values)
-                line_numbers.append(number)
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a UTF-8 text CSV file") from None
-    if len(rows) < 2:
-        raise ValueError(f"{path}: needs at least two data rows, found {len(rows)}")
-    data = np.array(rows)
-    time = data[:, 0]
-    bad = np.flatnonzero(np.diff(time) <= 0.0)
-    if bad.size:
-        raise ValueError(
-            f"{path}, line {line_numbers[bad[0] + 1]}: {TII_TIME_COLUMN} must increase strictly "
-            f"(got {time[bad[0] + 1]:g} s after {time[bad[0]]:g} s)"
-        )
-    return time, data[:, 1:]
+    data, lines = read_csv(path, (TII_TIME_COLUMN,) + TII_POSITION_COLUMNS, "TII CSV",
+                           exact=False)
+    check_increasing(path, TII_TIME_COLUMN, data[:, 0], lines)
+    return data[:, 0], data[:, 1:]
 
 
 def load_tii_csv(path, t_start=TII_T_START_S, t_end=TII_T_END_S, center=None, T=DEFAULT_STEP_S):
@@ -573,11 +468,11 @@ def load_tii_csv(path, t_start=TII_T_START_S, t_end=TII_T_END_S, center=None, T=
         strictly, the window is empty or lies outside the file's time range, or T <= 0.
     """
     t_start, t_end = float(t_start), float(t_end)
-    step = _as_positive(T, "T")
+    step = check_positive("T", T, "s")
     if not (math.isfinite(t_start) and math.isfinite(t_end) and t_end > t_start):
         raise ValueError(f"the window needs t_end > t_start, got [{t_start:g}, {t_end:g}] s")
     if center is not None:
-        center = _as_vector3(center, "center")
+        center = check_vector("center", center, "m")
     time, xyz = _read_tii_csv(path)
     if t_start < time[0] - TIME_TOLERANCE_S or t_end > time[-1] + TIME_TOLERANCE_S:
         raise ValueError(
@@ -641,17 +536,14 @@ def gauss_markov_kinematics(n_steps, T, alpha, sigma_beta, vbar=GM_MEAN_VELOCITY
         If n_steps < 1 or not an integer, T <= 0, alpha outside [0, 1], sigma_beta < 0, or
         vbar / y0 are not 3 finite numbers.
     """
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
-    step = _as_positive(T, "T")
+    n_steps = check_count("n_steps", n_steps)
+    step = check_positive("T", T, "s")
     alpha = float(alpha)
     if not 0.0 <= alpha <= 1.0:
         raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
-    sigma_beta = float(sigma_beta)
-    if not (math.isfinite(sigma_beta) and sigma_beta >= 0.0):
-        raise ValueError(f"sigma_beta must be a finite number >= 0 m/s, got {sigma_beta!r}")
-    vbar = _as_vector3(vbar, "vbar")
-    y0 = _as_vector3(y0, "y0")
+    sigma_beta = check_positive("sigma_beta", sigma_beta, "m/s", allow_zero=True)
+    vbar = check_vector("vbar", vbar, "m/s")
+    y0 = check_vector("y0", y0, "m")
     rng = np.random.default_rng(rng)
 
     beta = sigma_beta * rng.standard_normal((n_steps - 1, 3))

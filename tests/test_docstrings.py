@@ -1,20 +1,29 @@
-"""Every public function, class and method of the Python packages has a docstring."""
+"""Every public function, class and method of the installed package has a docstring, and every
+``>>>`` example in a docstring runs and prints what it says."""
 
+import doctest
 import importlib
 import inspect
 import pkgutil
 
 import pytest
 
-PACKAGES = ("controller", "plant", "cosim")
+PACKAGES = tuple(f"ris_predictive_control.{name}" for name in
+                 ("physics", "controller", "plant", "cosim"))
+# pythonfmu is an optional (bench) dependency: its peer script is a file, not an API module
+SKIP = ("ris_predictive_control.cosim.peer",)
 
 
 def public_modules():
     for name in PACKAGES:
         package = importlib.import_module(name)
         yield package
-        for info in pkgutil.iter_modules(package.__path__, name + "."):
-            yield importlib.import_module(info.name)
+        for info in pkgutil.walk_packages(package.__path__, name + "."):
+            if not info.name.startswith(SKIP):
+                yield importlib.import_module(info.name)
+
+
+MODULES = list(public_modules())
 
 
 def undocumented(module):
@@ -34,8 +43,22 @@ def undocumented(module):
                     yield f"{module.__name__}.{name}.{attr}"
 
 
-@pytest.mark.parametrize("module", list(public_modules()), ids=lambda m: m.__name__)
+@pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__)
 def test_public_api_is_documented(module):
-    assert not module.__doc__ is None, f"{module.__name__} has no module docstring"
+    assert module.__doc__ is not None, f"{module.__name__} has no module docstring"
     missing = list(undocumented(module))
     assert not missing, f"missing docstrings: {', '.join(missing)}"
+
+
+EXAMPLES = [m for m in MODULES if doctest.DocTestFinder().find(m) and any(
+    t.examples for t in doctest.DocTestFinder().find(m))]
+
+
+def test_there_are_examples_to_run():
+    assert len(EXAMPLES) >= 3, [m.__name__ for m in EXAMPLES]
+
+
+@pytest.mark.parametrize("module", EXAMPLES, ids=lambda m: m.__name__)
+def test_docstring_examples_run(module):
+    failed, attempted = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert attempted and not failed, f"{failed} of {attempted} examples in {module.__name__} failed"

@@ -5,10 +5,7 @@ r_hat[1..3], V[m,n] out). Build: pythonfmu build -f ris_controller_py.py"""
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
-from controller.beamformer import phases
-from controller.geometry import RISGeometry, distances
-from controller.lut import PhaseLUT
-from controller.predictor import ObserverPredictor
+from ris_predictive_control.controller.ris_controller import RISController
 
 SIZE = 30
 # (ris-cosim bench replaces the line above to build one peer per RIS size)
@@ -20,12 +17,7 @@ class RISControllerPy(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.geometry = RISGeometry(SIZE, SIZE)
-        self.r_tx = np.array([100.0, -100.0, 0.0])
-        self.d_t = distances(self.geometry.cells, self.r_tx)
-        self.lut = PhaseLUT.default()
-        self.op = ObserverPredictor("opa", 0.1, 0.02)
-        self.last = None
+        self.controller = RISController("opa", M=SIZE, N=SIZE)
         self.y = [0.0, 0.0, 0.0]
         self.y_time = 0.0
         self.r_hat = [0.0, 0.0, 0.0]
@@ -48,10 +40,6 @@ class RISControllerPy(Fmi2Slave):
                                             getter=lambda j=j: float(self.V[j])))
 
     def do_step(self, current_time, step_size):
-        if self.last is None or self.y_time != self.last:
-            self.op.update(np.array(self.y), self.y_time)
-            self.last = self.y_time
-        r = self.op.predict(current_time)
-        self.r_hat = list(r)
-        self.V = self.lut.voltage(phases(self.geometry, self.r_tx, r, self.d_t))
+        c = self.controller.step(current_time, self.y, self.y_time)
+        self.r_hat, self.V = c.r_hat.tolist(), c.V
         return True

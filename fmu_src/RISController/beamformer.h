@@ -1,7 +1,7 @@
 #ifndef BEAMFORMER_H
 #define BEAMFORMER_H
 
-/* Beamforming phases, eq. (ang_ref_opt) of the paper (PHYSICS.md section 4). */
+/* Beamforming phases, eq. (ang_ref_opt) of the paper (docs/physics.md section 4). */
 
 #include "geometry.h"
 

@@ -1,7 +1,7 @@
 #ifndef GEOMETRY_H
 #define GEOMETRY_H
 
-/* RIS geometry: an M x N uniform planar array, period lambda / 2 (PHYSICS.md section 1). */
+/* RIS geometry: an M x N uniform planar array, period lambda / 2 (docs/physics.md section 1). */
 
 #include <stddef.h>
 

@@ -1,7 +1,7 @@
 #ifndef LUT_H
 #define LUT_H
 
-/* Phase-to-voltage look-up table, L uniform bins over [-pi, pi) (PHYSICS.md section 3). */
+/* Phase-to-voltage look-up table, L uniform bins over [-pi, pi) (docs/physics.md section 3). */
 
 #include <stddef.h>
 

@@ -1,10 +1,10 @@
-"""Cell model check values of PHYSICS.md section 2."""
+"""Cell model check values of docs/physics.md section 2."""
 
 import numpy as np
 import pytest
 
-from controller import cell
-from controller.cell import CellParameters
+from ris_predictive_control.physics import cell
+from ris_predictive_control.physics.cell import CellParameters
 
 V = np.linspace(0.0, 12.0, 12001)
 

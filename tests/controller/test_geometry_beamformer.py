@@ -1,11 +1,12 @@
-"""RIS geometry (PHYSICS.md 1) and the beamforming phase, eq. (ang_ref_opt)."""
+"""RIS geometry (docs/physics.md section 1) and the beamforming phase, eq. (ang_ref_opt)."""
 
 import numpy as np
 import pytest
 
-from controller import constants as k
-from controller.beamformer import path_lengths, phases, wrap_phase
-from controller.geometry import RISGeometry, distances
+from ris_predictive_control.physics import constants as k
+from ris_predictive_control.controller.beamformer import phases
+from ris_predictive_control.physics.geometry import path_lengths, wrap_phase
+from ris_predictive_control.physics.geometry import RISGeometry, distances
 
 
 def test_cells_centred_on_the_origin_in_the_yz_plane():

@@ -5,8 +5,8 @@ import pytest
 from filterpy.kalman import IMMEstimator
 from scipy.linalg import expm
 
-from controller import kalman
-from controller.kalman import (KALMAN_MODES, KalmanOptions, KalmanPredictor, predict_run,
+from ris_predictive_control.controller import kalman
+from ris_predictive_control.controller.kalman import (KALMAN_MODES, KalmanOptions, KalmanPredictor, predict_run,
                                process_noise, transition)
 
 T, T_M, T_D_HAT = 1e-3, 0.1, 0.02
@@ -108,7 +108,7 @@ def test_noiseless_tracking():
 
 def test_filters_beat_two_point_differences_in_noise():
     """Averaging: at sigma_n = 1 m the filtered velocity is far better than OPS's difference."""
-    from controller.predictor import predict_run as paper_run
+    from ris_predictive_control.controller.predictor import predict_run as paper_run
     rng = np.random.default_rng(2)
     path = constant_acceleration(a=(0.0, 0.0, 0.0))
     fix_t, fix_y = fixes(path, rng, 40, sigma=1.0)
@@ -171,25 +171,13 @@ def test_bad_input():
 
 
 def test_reference_engines_agree_on_kalman_modes():
-    """The block-by-block loop with ReferenceController running a Kalman mode gives the
-    vectorised engine's powers (cosim.reference.predicted_positions -> kalman.predict_run)."""
-    from controller.geometry import RISGeometry
-    from controller.lut import PhaseLUT
-    from cosim.blocks import ReferenceController
-    from cosim.reference import build_loop, simulate
-    from cosim.scenarios import load_scenario
+    """The block-by-block loop with the Python controller running a Kalman mode gives the
+    vectorised engine's powers (engines.reference.predicted_positions -> kalman.predict_run)."""
+    from ris_predictive_control.cosim.run import simulate
+    from ris_predictive_control.cosim.scenarios import load_scenario
     sc = load_scenario("ue1", profile="paper-fit", duration=0.35, sigma_n=0.2, seed=3, M=6, N=5,
                        jitter=0.01, dropout=0.2)
     modes = ["ideal", "kf-cv", "imm", "adaptive"]
-    vec = simulate(sc, modes)
-    cfg = sc.config
-    geometry, lut = RISGeometry(cfg.M, cfg.N, cfg.frequency), PhaseLUT.default()
-
-    def controller(mode, name):
-        return ReferenceController(mode, cfg.T_M, cfg.t_d_hat, geometry, cfg.r_tx, lut, name=name,
-                                   sigma_n=cfg.sigma_n)
-    out = build_loop(sc, modes, controller).run(cfg.n_steps, cfg.T,
-                                                [f"{m}_backscatter.P" for m in modes])
+    vec, blocks = simulate(sc, modes), simulate(sc, modes, engine="blocks")
     for m in modes:
-        np.testing.assert_allclose(out[f"{m}_backscatter.P"], vec.power_dbm[m][0], rtol=0,
-                                   atol=1e-9)
+        np.testing.assert_allclose(blocks.power_dbm[m], vec.power_dbm[m], rtol=0, atol=1e-9)

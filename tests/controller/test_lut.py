@@ -1,10 +1,10 @@
-"""Phase-to-voltage LUT (PHYSICS.md section 3) and its file format."""
+"""Phase-to-voltage LUT (docs/physics.md section 3) and its file format."""
 
 import numpy as np
 import pytest
 
-from controller import cell
-from controller.lut import DEFAULT_LUT_FILE, PhaseLUT, bin_centres
+from ris_predictive_control.physics import cell
+from ris_predictive_control.controller.lut import DEFAULT_LUT_FILE, PhaseLUT, bin_centres
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +78,7 @@ def test_default_file_exists():
 
 
 def test_more_bins_than_the_fmu_indexes_are_rejected(monkeypatch):
-    from controller import constants
+    from ris_predictive_control.physics import constants
     monkeypatch.setattr(constants, "LUT_MAX_BINS", 8)
     PhaseLUT(np.ones(8))
     with pytest.raises(ValueError, match="9 bins, more than 8"):

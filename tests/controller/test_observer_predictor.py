@@ -1,10 +1,10 @@
-"""Observer-predictors naive / OPS / OPA (PHYSICS.md section 5)."""
+"""Observer-predictors naive / OPS / OPA (docs/physics.md section 5)."""
 
 import numpy as np
 import pytest
 
-from controller.observer import MODES, Observer, observe_run
-from controller.predictor import ObserverPredictor, predict_run
+from ris_predictive_control.controller.observer import MODES, Observer, observe_run
+from ris_predictive_control.controller.predictor import ObserverPredictor, predict_run
 
 T, T_M, T_D_HAT = 1e-3, 0.1, 0.02
 

@@ -5,10 +5,10 @@ import ctypes
 import numpy as np
 import pytest
 
-from cosim import batch
-from cosim.batch import simulate_batch
-from cosim.reference import simulate
-from cosim.scenarios import load_scenario
+from ris_predictive_control.cosim.engines import batch
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.physics.constants import MOD_LIMIT
+from ris_predictive_control.cosim.scenarios import load_scenario
 
 CASES = [
     ("ue1", dict(profile="paper-fit", sigma_n=0.1, realizations=10)),
@@ -24,7 +24,7 @@ CASES = [
 @pytest.mark.parametrize("name, kwargs", CASES, ids=[f"{n}-{i}" for i, (n, _) in enumerate(CASES)])
 def test_batch_equals_reference(name, kwargs):
     sc = load_scenario(name, **kwargs)
-    ref, fast = simulate(sc), simulate_batch(sc)
+    ref, fast = simulate(sc), simulate(sc, engine="batch")
     for mode in ("naive", "ops", "opa"):
         for window, value in ref.losses_db[mode].items():
             assert fast.losses_db[mode][window] == pytest.approx(value, abs=1e-9)
@@ -38,7 +38,7 @@ def test_kernel_phase_wrap_is_exact_and_sincos_accurate():
     rng = np.random.default_rng(0)
     two_pi = 2 * np.pi
     multiples = np.arange(1, 50000) * two_pi
-    x = np.concatenate([rng.random(200000) * (batch.MOD_LIMIT - 4), multiples,
+    x = np.concatenate([rng.random(200000) * (MOD_LIMIT - 4), multiples,
                         np.nextafter(multiples, 0), np.nextafter(multiples, np.inf),
                         multiples - np.pi, [0.0, np.pi]])
     wrap, s, c = (np.empty_like(x) for _ in range(3))
@@ -53,7 +53,7 @@ def test_kernel_phase_wrap_is_exact_and_sincos_accurate():
 def test_positions_beyond_the_kernel_range_are_refused():
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=2e5, duration=0.3, M=4, N=4)
     with pytest.raises(ValueError, match="reference engine"):
-        simulate_batch(sc)
+        simulate(sc, engine="batch")
 
 
 def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
@@ -64,7 +64,7 @@ def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
     for kwargs in runs:
         sc = load_scenario("ue1", profile="paper-fit", duration=0.3, realizations=2, seed=5,
                            **kwargs)
-        ref, fast = simulate(sc), simulate_batch(sc)
+        ref, fast = simulate(sc), simulate(sc, engine="batch")
         for mode in ("naive", "ops", "opa"):
             assert fast.losses_db[mode]["whole"] == pytest.approx(ref.losses_db[mode]["whole"],
                                                                   abs=1e-9)
@@ -75,12 +75,12 @@ def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
 
 
 def test_kalman_options_reach_the_batch_threads():
-    from controller import kalman
+    from ris_predictive_control.controller import kalman
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.5, duration=0.6, realizations=9)
     modes = ("ideal", "kf-cv")
-    plain = simulate_batch(sc, modes, workers=2).losses_db["kf-cv"]["whole"]
+    plain = simulate(sc, modes, "batch", workers=2).losses_db["kf-cv"]["whole"]
     with kalman.options(q_scale=100.0):
         ref = simulate(sc, modes).losses_db["kf-cv"]["whole"]
-        fast = simulate_batch(sc, modes, workers=2).losses_db["kf-cv"]["whole"]
+        fast = simulate(sc, modes, "batch", workers=2).losses_db["kf-cv"]["whole"]
     assert fast == pytest.approx(ref, abs=1e-9)
     assert abs(fast - plain) > 1e-3

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from cosim.bench import BENCH_BINARY, SIZES
-from cosim.cli import main
+from ris_predictive_control.cosim.bench import BENCH_BINARY, SIZES
+from ris_predictive_control.cosim.cli import main
 
 
 def test_bench_quick_reports_every_item(capsys):

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from cosim.cli import main
+from ris_predictive_control.cosim.cli import main
 
 
 def test_run_writes_summary_timeseries_and_plots(tmp_path, capsys):

@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from cosim import report
-from cosim.cli import main
+from ris_predictive_control.cosim import files, report
+from ris_predictive_control.cosim.cli import main
 
 GOOD = {"name": "mine", "description": "a user scenario",
         "trajectory": {"kind": "constant-acceleration", "x0": [10.0, 50.0, -30.0, 20.0, 0.0, 0.0],
@@ -168,7 +168,7 @@ class Interrupted(Exception):
 @pytest.mark.parametrize("error", [Interrupted, KeyboardInterrupt])
 def test_interrupted_write_keeps_the_old_file(error, tmp_path):
     path = tmp_path / "summary.json"
-    report.atomic_write(path, lambda f: f.write('{"complete": true}'))
+    files.atomic_write(path, lambda f: f.write('{"complete": true}'))
 
     def half_then_fail(f):
         f.write('{"complete": fa')
@@ -176,7 +176,7 @@ def test_interrupted_write_keeps_the_old_file(error, tmp_path):
         raise error()
 
     with pytest.raises(error):
-        report.atomic_write(path, half_then_fail)
+        files.atomic_write(path, half_then_fail)
     assert json.loads(path.read_text()) == {"complete": True}
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]     # no temporary file
 
@@ -187,7 +187,7 @@ def test_interrupted_first_write_leaves_nothing(tmp_path):
         raise Interrupted()
 
     with pytest.raises(Interrupted):
-        report.atomic_write(tmp_path / "new.csv", half_then_fail)
+        files.atomic_write(tmp_path / "new.csv", half_then_fail)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -231,8 +231,6 @@ def test_interrupted_run_does_not_leave_a_new_summary(tmp_path, monkeypatch):
 
 
 def test_interrupted_plot_keeps_the_old_image(tmp_path, monkeypatch):
-    import matplotlib
-    matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
     path = tmp_path / "power.png"
@@ -245,6 +243,6 @@ def test_interrupted_plot_keeps_the_old_image(tmp_path, monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", broken)
     with pytest.raises(KeyboardInterrupt):
-        report.save_figure(Figure(), path)
+        files.save_figure(Figure(), path)
     assert path.read_bytes() == b"\x89PNG old"
     assert [p.name for p in tmp_path.iterdir()] == ["power.png"]

@@ -7,7 +7,7 @@ import control
 import numpy as np
 import pytest
 
-from cosim import delay_analysis as da
+from ris_predictive_control.cosim import delay_analysis as da
 
 T_M = 0.1
 
@@ -35,7 +35,7 @@ def test_textbook_values():
 
 def test_fir_predictors_match_the_paper_extrapolation():
     """h applied to fixes equals controller.predictor.predict_run at the same look-ahead."""
-    from controller.predictor import predict_run
+    from ris_predictive_control.controller.predictor import predict_run
     rng = np.random.default_rng(0)
     fix_t = np.arange(6) * T_M
     fix_y = rng.normal(0, 3, (6, 3))
@@ -62,7 +62,7 @@ def test_prediction_error_falls_with_the_order_of_exactness(mode, order):
 def test_steady_state_kalman_matches_filterpy_limit(mode):
     """K from the Riccati equation is the limit of the time-varying filterpy filter, and the
     H2 noise gain equals the impulse response energy."""
-    from controller.kalman import KalmanPredictor
+    from ris_predictive_control.controller.kalman import KalmanPredictor
     ss = da.kalman_steady_state(mode, T_M, 0.3)
     kp = KalmanPredictor(mode, T_M, 0.0, 0.3)
     for q in range(400):
@@ -93,7 +93,7 @@ def test_pade_approximates_the_delay():
 
 
 def test_analysis_files_and_cli(tmp_path, capsys):
-    from cosim.cli_studies import add_commands
+    from ris_predictive_control.cosim.cli_studies import add_commands
     parser = argparse.ArgumentParser(prog="ris-cosim")
     add_commands(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["delay-analysis", "--out", str(tmp_path), "--sigma-n", "0.5"])

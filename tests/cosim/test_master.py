@@ -1,15 +1,15 @@
-"""The fmpy master: controller FMUs (FMI 2 and 3) in the loop equal the reference engine."""
+"""The fmpy master (engine ``fmu``): controller FMUs (FMI 2 and 3) in the loop equal the
+reference engine; modes the FMU lacks run in the Python controller in the same loop."""
 
 import json
 
 import numpy as np
 import pytest
 
-from controller.fmu import fmu_path
-from cosim.cli import main
-from cosim.master import simulate_fmu_loop
-from cosim.reference import simulate
-from cosim.scenarios import available_scenarios, load_scenario
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.cosim.cli import main
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.cosim.scenarios import available_scenarios, load_scenario
 
 MODES = ["ideal", "naive", "ops", "opa"]
 
@@ -29,7 +29,7 @@ def test_fmu_engine_equals_reference(name, sigma_n, fmi):
     sc = load_scenario(name, duration=0.45, sigma_n=sigma_n, seed=4, realizations=1,
                        reflection="varactor" if name in ("ue1", "ue3") else "ideal")
     ref = simulate(sc, MODES)
-    fmu = simulate_fmu_loop(sc, MODES, fmi_version=fmi)
+    fmu = simulate(sc, MODES, "fmu", fmi_version=fmi)
     for m in MODES[1:]:
         for window in ("whole", "settled"):
             assert fmu.losses_db[m][window] == pytest.approx(ref.losses_db[m][window], abs=1e-9)
@@ -38,13 +38,23 @@ def test_fmu_engine_equals_reference(name, sigma_n, fmi):
     np.testing.assert_array_equal(fmu.fix_t, ref.fix_t)
 
 
-def test_fmu_engine_with_jitter_dropouts_and_realisations():
+def test_fmu_engine_with_jitter_dropouts_and_realizations():
     _fmu_or_skip(2)
     sc = load_scenario("ue1", profile="paper-fit", duration=0.6, sigma_n=0.1, jitter=0.02,
                        dropout=0.3, realizations=2, seed=9)
-    ref, fmu = simulate(sc, MODES), simulate_fmu_loop(sc, MODES, fmi_version=2)
+    ref, fmu = simulate(sc, MODES), simulate(sc, MODES, "fmu", fmi_version=2)
     for m in MODES:
         np.testing.assert_allclose(fmu.power_dbm[m], ref.power_dbm[m], rtol=0, atol=1e-9)
+
+
+def test_modes_the_fmu_lacks_run_in_the_python_controller(capsys):
+    _fmu_or_skip(2)
+    sc = load_scenario("ue1", profile="paper-fit", duration=0.4, sigma_n=0.2, seed=2)
+    fmu = simulate(sc, ["naive", "kf-cv"], "fmu")
+    assert fmu.extra["engines"] == {"naive": "fmu", "kf-cv": "python"}
+    ref = simulate(sc, ["naive", "kf-cv"])
+    for m in ("naive", "kf-cv"):
+        assert fmu.losses_db[m]["whole"] == pytest.approx(ref.losses_db[m]["whole"], abs=1e-9)
 
 
 def test_cli_fmu_engine_reports_the_paper_number(tmp_path, capsys):
@@ -85,7 +95,7 @@ def test_master_step_sets_a_fix_only_when_it_changed(fmi, tmp_path):
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
 
-    from cosim.master import ControllerFMU
+    from ris_predictive_control.cosim.engines.fmu import ControllerFMU
     path = _fmu_or_skip(fmi)
     extract(str(path), str(tmp_path))
     inst = ControllerFMU(str(tmp_path), read_model_description(str(path)), {"mode": "naive"})

@@ -1,11 +1,11 @@
-"""The reference closed loop reproduces the published UE1 numbers (PHYSICS.md 9) and both engines
+"""The reference closed loop reproduces the published UE1 numbers (docs/physics.md section 9) and both engines
 (vectorised and block-by-block) agree."""
 
 import numpy as np
 import pytest
 
-from cosim.reference import build_loop, simulate
-from cosim.scenarios import available_scenarios, load_scenario
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.cosim.scenarios import available_scenarios, load_scenario
 
 
 @pytest.mark.parametrize("t_d, published", [(0.0, 2.18), (0.02, 4.31), (0.05, 7.05)])
@@ -17,7 +17,7 @@ def test_paper_fit_naive_loss(t_d, published):
 
 
 def test_as_printed_naive_losses_are_small():
-    """PHYSICS.md 9: as printed, naive loses only 0.17 / 0.28 / 0.52 dB (coherent, ideal)."""
+    """docs/physics.md section 9: as printed, naive loses only 0.17 / 0.28 / 0.52 dB (coherent, ideal)."""
     losses = [simulate(load_scenario("ue1", reflection="ideal", t_d=t_d, duration=1.5),
                        ["naive"]).losses_db["naive"]["whole"] for t_d in (0.0, 0.02, 0.05)]
     np.testing.assert_allclose(losses, [0.17, 0.28, 0.52], atol=0.01)
@@ -46,13 +46,10 @@ def test_block_engine_equals_vectorised(name, reflection, power):
                        realizations=2)
     modes = ["ideal", "naive", "ops", "opa"]
     vec = simulate(sc, modes)
-    cfg = sc.config
-    for r in range(2):
-        out = build_loop(sc, modes, realisation=r).run(
-            cfg.n_steps, cfg.T, [f"{m}_backscatter.P" for m in modes])
-        for m in modes:
-            np.testing.assert_allclose(out[f"{m}_backscatter.P"], vec.power_dbm[m][r], rtol=0,
-                                       atol=1e-9)
+    blocks = simulate(sc, modes, engine="blocks")
+    for m in modes:
+        np.testing.assert_allclose(blocks.power_dbm[m], vec.power_dbm[m], rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(blocks.r_hat[m], vec.r_hat[m])
 
 
 @pytest.mark.parametrize("name", available_scenarios())
@@ -74,7 +71,7 @@ def test_profile_sets_defaults_only():
     assert load_scenario("ue1").trajectory["x0"][:2] == [10.0, 50.0]
 
 
-def test_realisations_differ_and_are_seeded():
+def test_realizations_differ_and_are_seeded():
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.3, realizations=3, duration=0.5)
     a, b = simulate(sc, ["ops"]), simulate(sc, ["ops"])
     np.testing.assert_array_equal(a.power_dbm["ops"], b.power_dbm["ops"])
@@ -104,7 +101,7 @@ def test_user_scenario_files_with_csv_sources(tmp_path):
     import json
     from pathlib import Path
 
-    import plant.trajectories as trajectories
+    import ris_predictive_control.plant.trajectories as trajectories
     (tmp_path / "accel.csv").write_text("time_s,accel_mps2\n0,2.0\n1,2.0\n")
     (tmp_path / "car.json").write_text(json.dumps({
         "name": "my-car", "description": "constant 2 m/s^2 from a CSV",

@@ -1,4 +1,4 @@
-"""Studies and sweeps (cosim.sweep): study files, determinism, resume, workers, Dask, report."""
+"""Studies and sweeps (cosim/sweep): study files, determinism, resume, workers, Dask, report."""
 
 import argparse
 import json
@@ -6,9 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from cosim import sweep
-from cosim.sweep import (available_studies, load_study, point_seed, read_records, run_sweep,
-                         study_from_data)
+from ris_predictive_control.cosim.sweep.execute import run_sweep
+from ris_predictive_control.cosim.sweep.store import read_records
+from ris_predictive_control.cosim.sweep.study import (available_studies, load_study, point_seed,
+                                                      resolve_point, study_from_data)
 
 TINY = {
     "name": "tiny",
@@ -46,18 +47,18 @@ def test_shipped_studies_load_in_full_and_quick_form():
 
 
 def test_drone_and_gauss_markov_points_reach_the_trajectory():
-    from cosim.scenarios import load_scenario
+    from ris_predictive_control.cosim.scenarios import load_scenario
     drone = load_study("drone")
-    name, kwargs, _ = sweep.resolve_point(drone, {**drone.parameters, "profile": "paper-fit",
+    name, kwargs, _ = resolve_point(drone, {**drone.parameters, "profile": "paper-fit",
                                                    "sigma_n": 0.1, "x": 35.0})
     assert load_scenario(name, **kwargs).trajectory["center"] == [35.0, 0.0, -10.0]
     gm = load_study("gauss-markov")
-    name, kwargs, _ = sweep.resolve_point(gm, {**gm.parameters, "profile": "paper-fit",
+    name, kwargs, _ = resolve_point(gm, {**gm.parameters, "profile": "paper-fit",
                                                 "alpha": 0.6, "sigma_beta": 3.0})
     sc = load_scenario(name, **kwargs)
     assert (sc.trajectory["alpha"], sc.trajectory["sigma_beta"]) == (0.6, 3.0)
     q = load_study("q-sensitivity")
-    _, _, kalman = sweep.resolve_point(q, q.points()[0])
+    _, _, kalman = resolve_point(q, q.points()[0])
     assert kalman == {"q_scale": 0.001}
 
 
@@ -148,11 +149,6 @@ def test_kalman_options_reach_the_workers_with_common_seeds(tmp_path):
 
 
 def test_batch_engine_matches_reference(tmp_path):
-    batch = pytest.importorskip("cosim.batch")
-    try:
-        batch._kernel()
-    except (FileNotFoundError, OSError):
-        pytest.skip("batch kernel not built")
     for axes in ({"sigma_n": [0.3]}, {"sigma_n": [0.3], "kalman.q_scale": [10.0]}):
         study = study_from_data({**TINY, "axes": axes})
         ref = run_sweep(study, tmp_path / "ref", workers=1).records[0]
@@ -172,26 +168,19 @@ def test_series_are_recorded(tmp_path):
     assert K == pytest.approx(rec["losses_db"]["ops"]["whole"], rel=1e-9)
 
 
-def test_fmu_engine_runs_the_paper_modes_through_the_fmu_loop(monkeypatch, tmp_path):
-    import cosim.master as master
-    from cosim.reference import simulate
-    calls = []
-
-    def fake_fmu_loop(scenario, modes, fmi_version=2):
-        calls.append((list(modes), fmi_version))
-        result = simulate(scenario, modes)
-        result.engine = "fmu"
-        return result
-    monkeypatch.setattr(master, "simulate_fmu_loop", fake_fmu_loop)
+def test_fmu_engine_runs_the_paper_modes_through_the_fmu(tmp_path):
     study = study_from_data({**TINY, "axes": {"sigma_n": [0.3]}})
-    rec = run_sweep(study, tmp_path, engine="fmu", workers=1).records[0]
-    assert calls == [(["ideal", "naive", "ops"], 2)]
-    assert rec["engines"] == {"naive": "fmu", "ops": "fmu", "kf-cv": "reference",
-                              "adaptive": "reference"}
+    rec = run_sweep(study, tmp_path / "fmu", engine="fmu", workers=1).records[0]
+    ref = run_sweep(study, tmp_path / "ref", workers=1).records[0]
+    assert rec["engines"] == {"naive": "fmu", "ops": "fmu", "kf-cv": "python",
+                              "adaptive": "python"}
+    for m in study.modes:
+        for w, value in ref["losses_db"][m].items():
+            assert rec["losses_db"][m][w] == pytest.approx(value, abs=1e-9)
 
 
 def cli(argv):
-    from cosim.cli_studies import add_commands
+    from ris_predictive_control.cosim.cli_studies import add_commands
     parser = argparse.ArgumentParser(prog="ris-cosim")
     add_commands(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)
@@ -215,7 +204,7 @@ def test_cli_sweep_and_report(tmp_path, capsys):
 
 def test_quick_report(tmp_path):
     """The whole report pipeline on the studies' quick variants (about 20 s)."""
-    from cosim.results_report import run_report
+    from ris_predictive_control.cosim.results_report import run_report
     md = run_report(tmp_path / "results", quick=True, workers=2)
     assert md == tmp_path / "results.md"
     text = md.read_text()

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from controller.fmu import fmu_path
-from controller.observer import observe_run
-from controller.predictor import extrapolate, latest_fix, look_ahead
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.controller.observer import observe_run
+from ris_predictive_control.controller.predictor import extrapolate, latest_fix, look_ahead
 
 EXAMPLE = Path(__file__).parents[2] / "examples" / "simulate_fmu_from_csv.py"
 

@@ -1,7 +1,7 @@
 """Shared helpers for the controller FMU tests: find, extract and drive the FMUs, and the Python
 reference they are compared with.
 
-The FMUs come from ``controller.fmu.fmu_path`` (``RIS_FMU_DIR`` or the installed package); the
+The FMUs come from ``ris_predictive_control.controller.fmu.fmu_path`` (``RIS_FMU_DIR`` or the installed package); the
 tests are skipped with the reason when they have not been built.
 """
 
@@ -17,14 +17,17 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions)
 from fmpy.fmi3 import FMU3Slave
 
-from controller.beamformer import phases
-from controller.constants import PI, TWO_PI
-from controller.fmu import fmu_path
-from controller.geometry import RISGeometry, distances
-from controller.lut import PhaseLUT
-from controller.predictor import HORIZON, ObserverPredictor, latest_fix
+from ris_predictive_control.controller.beamformer import phases
+from ris_predictive_control.physics.constants import PI, TWO_PI
+from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.physics.geometry import RISGeometry, distances
+from ris_predictive_control.controller.lut import PhaseLUT
+from ris_predictive_control.controller.observer import MODE_NUMBERS
+from ris_predictive_control.controller.predictor import latest_fix
+from ris_predictive_control.controller.ris_controller import RISController
+from ris_predictive_control.physics.constants import HORIZON
 
-MODE_VALUES = {"naive": 1, "ops": 2, "opa": 3}
+MODE_VALUES = MODE_NUMBERS
 BOUNDARY_TOL = 1e-12     # rad: a reference phase this close to a LUT bin edge may take either bin
 R_HAT_TOL = 1e-9         # m
 V_TOL = 1e-9             # V
@@ -319,23 +322,19 @@ def controller(extracted):
         c.free()
 
 
-def reference_run(mode, fix_t, fix_y, step_t, T_M=0.1, t_d_hat=0.02, geometry=None,
-                  r_tx=(100.0, -100.0, 0.0), horizon=HORIZON):
-    """The Python reference, step by step as the FMU runs: r_hat, v_hat, a_hat (K, 3), T_A (K,)."""
-    op = ObserverPredictor(mode, T_M, t_d_hat, horizon)
+def reference_run(mode, fix_t, fix_y, step_t, T_M=0.1, t_d_hat=0.02, r_tx=(100.0, -100.0, 0.0),
+                  horizon=HORIZON, M=30, N=30):
+    """The Python controller driven as the FMU is (the newest fix set at every step): r_hat,
+    v_hat, a_hat (K, 3), T_A (K,), V (K, M*N) and valid (K,)."""
+    c = RISController(mode, T_M, t_d_hat, M, N, r_tx=r_tx, horizon=horizon)
     idx = latest_fix(fix_t, step_t)
     K = len(step_t)
     out = {"r_hat": np.empty((K, 3)), "v_hat": np.empty((K, 3)), "a_hat": np.empty((K, 3)),
-           "T_A": np.empty(K)}
-    last = -1
+           "T_A": np.empty(K), "V": np.empty((K, M * N)), "valid": np.empty(K, bool)}
     for k in range(K):
-        if idx[k] != last:
-            op.update(fix_y[idx[k]], fix_t[idx[k]])
-            last = idx[k]
-        out["r_hat"][k] = op.predict(step_t[k])
-        out["v_hat"][k] = op.v
-        out["a_hat"][k] = op.a
-        out["T_A"][k] = op.T_A
+        c.step(step_t[k], fix_y[idx[k]], fix_t[idx[k]])
+        for key in out:
+            out[key][k] = getattr(c, key)
     return out
 
 

@@ -9,7 +9,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi3 import FMU3Slave
 
-from controller.lut import PhaseLUT
+from ris_predictive_control.controller.lut import PhaseLUT
 
 VERSIONS = (2, 3)
 

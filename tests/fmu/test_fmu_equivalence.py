@@ -5,10 +5,10 @@ LUT-boundary rule)."""
 import numpy as np
 import pytest
 
-from controller.lut import PhaseLUT
-from controller.predictor import predict_run
-from cosim.scenarios import load_scenario
-from plant.localizer import sample_fixes
+from ris_predictive_control.controller.lut import PhaseLUT
+from ris_predictive_control.controller.predictor import predict_run
+from ris_predictive_control.cosim.scenarios import load_scenario
+from ris_predictive_control.plant.localizer import sample_fixes
 
 MODES = ("naive", "ops", "opa")
 VERSIONS = (2, 3)

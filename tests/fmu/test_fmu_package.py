@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 from fmpy.validation import validate_fmu
 
-from controller import fmu as fmu_module
-from controller.lut import DEFAULT_LUT_FILE
+from ris_predictive_control.controller import fmu as fmu_module
+from ris_predictive_control.controller.lut import DEFAULT_LUT_FILE
 
 VERSIONS = (2, 3)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}

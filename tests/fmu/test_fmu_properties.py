@@ -31,10 +31,10 @@ from hypothesis import given
 from hypothesis.stateful import (RuleBasedStateMachine, initialize, precondition, rule,
                                  run_state_machine_as_test)
 
-from controller.beamformer import phases
-from controller.geometry import distances
-from controller.observer import Observer
-from controller.predictor import extrapolate
+from ris_predictive_control.controller.beamformer import phases
+from ris_predictive_control.physics.geometry import distances
+from ris_predictive_control.controller.observer import Observer
+from ris_predictive_control.controller.predictor import extrapolate
 
 OK, WARNING, ERROR = 0, 1, 3
 EPS = sys.float_info.epsilon

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from controller.predictor import ObserverPredictor, predict_run
-from cosim.scenarios import load_scenario
-from plant.localizer import sample_fixes
+from ris_predictive_control.controller.predictor import ObserverPredictor, predict_run
+from ris_predictive_control.cosim.scenarios import load_scenario
+from ris_predictive_control.plant.localizer import sample_fixes
 
 VERSIONS = (2, 3)
 NAN, INF = float("nan"), float("inf")

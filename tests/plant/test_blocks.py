@@ -1,17 +1,17 @@
-"""Plant blocks: ports and systems, localizer, delay line, backscatter (PHYSICS.md 5-7)."""
+"""Plant blocks: ports and systems, localizer, delay line, backscatter (docs/physics.md sections 5-7)."""
 
 import numpy as np
 import pytest
 
-from controller import constants as k
-from controller.beamformer import phases
-from controller.cell import reflection_coefficient
-from controller.geometry import RISGeometry
-from plant.backscatter import Backscatter, Channel, dbm, reflected
-from plant.blocks import Block, System
-from plant.delay import DelayLine, delay_steps, delayed_index
-from plant.localizer import Localizer, fix_steps, sample_fixes
-from plant.motion import PositionSource
+from ris_predictive_control.physics import constants as k
+from ris_predictive_control.controller.beamformer import phases
+from ris_predictive_control.physics.cell import reflection_coefficient
+from ris_predictive_control.physics.geometry import RISGeometry
+from ris_predictive_control.plant.backscatter import Backscatter, Channel, dbm, reflected
+from ris_predictive_control.plant.blocks import Block, System
+from ris_predictive_control.plant.delay import DelayLine, delay_steps, delayed_index
+from ris_predictive_control.plant.localizer import Localizer, fix_steps, sample_fixes
+from ris_predictive_control.plant.motion import PositionSource
 
 T = 1e-3
 

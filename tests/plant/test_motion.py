@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from plant.blocks import System
-from plant.motion import AccelerationSource, UEMotion, integrate_motion
+from ris_predictive_control.plant.blocks import System
+from ris_predictive_control.plant.motion import AccelerationSource, UEMotion, integrate_motion
 
 T = 1e-3
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from plant import trajectories as tr
+from ris_predictive_control.plant import trajectories as tr
 
 T = tr.DEFAULT_STEP_S
 TII_SAMPLE = Path(tr.__file__).parent / "data" / "tii_sample.csv"
@@ -58,7 +58,7 @@ def test_speed_is_the_ue_block_integral_of_acceleration(car_runs):
 
 
 def test_speed_matches_the_ue_motion_block(car_runs):
-    motion = pytest.importorskip("plant.motion")
+    from ris_predictive_control.plant import motion
     _, runs = car_runs
     for _, a, v in runs.values():
         u = np.zeros((a.size, 3))
@@ -184,11 +184,11 @@ def test_acceleration_csv_out_of_range(tmp_path):
 
 @pytest.mark.parametrize("header, rows, match", [
     ("time,accel", [(0, 1), (1, 1)], r"line 2: expected the header 'time_s,accel_mps2'"),
-    ("time_s,accel_mps2", [(0, 1), (1, "fast")], "line 4: expected two numbers"),
+    ("time_s,accel_mps2", [(0, 1), (1, "fast")], "line 4: expected numbers"),
     ("time_s,accel_mps2", [(0, 1), (1, "1,2")], "line 4: expected 2 values"),
     ("time_s,accel_mps2", [(0, 1), (1, "nan")], "line 4: NaN"),
     ("time_s,accel_mps2", [(0, 1), (1, 1), (1, 2)], "line 5: time_s must increase"),
-    ("time_s,accel_mps2", [(0, 1)], "at least two data rows"),
+    ("time_s,accel_mps2", [(0, 1)], "at least 2 data rows"),
 ])
 def test_acceleration_csv_malformed(tmp_path, header, rows, match):
     path = write_profile(tmp_path / "a.csv", rows, header=header)
@@ -297,7 +297,7 @@ def test_tii_errors(tmp_path):
         tr.load_tii_csv(TII_SAMPLE)  # default 29-35 s is beyond the 2 s sample
     with pytest.raises(ValueError, match="t_end > t_start"):
         tr.load_tii_csv(TII_SAMPLE, t_start=1.0, t_end=0.5)
-    with pytest.raises(ValueError, match="T must be a positive"):
+    with pytest.raises(ValueError, match="T must be a finite number > 0"):
         tr.load_tii_csv(TII_SAMPLE, t_start=0.0, t_end=1.0, T=0.0)
 
     lines = TII_SAMPLE.read_text().splitlines()

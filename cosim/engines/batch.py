@@ -1,7 +1,7 @@
 """Batch engine: the reference closed loop, fast enough for studies of thousands of runs.
 
-Same model and results as :func:`cosim.reference.simulate` (losses equal to 1e-9 dB, tested),
-organised for throughput:
+Same model and results as the reference engine (losses equal to 1e-9 dB, tested), organised
+for throughput:
 
 * the true-UE channel term a_kc = sqrt(G_t G_r sigma) exp(-j k0 path) / (|r^t| |r^r|) (or the
   paper model's weight times exp(-2 j k0 path)) is computed once per trajectory and shared by
@@ -18,26 +18,21 @@ import contextvars
 import ctypes
 import hashlib
 import threading
-import time
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from controller.lut import PhaseLUT
-from plant.backscatter import dbm
-from plant.delay import delay_steps, delayed_index
-from plant.localizer import sample_fixes
+from ...physics.checks import check_count
+from ...physics.constants import MOD_LIMIT
+from ...plant.backscatter import dbm
+from ...plant.delay import delay_steps, delayed_index
+from ..realization import Realization, draw, realization_seeds
+from .reference import CACHE_CELLS, CHUNK_CELLS, Plant, predicted_positions
 
-from .reference import (_CACHE_CELLS, Result, _Plant, _realisation_seeds, check_schemes,
-                        loss_windows, losses_db, predicted_positions)
-from .scenarios import SCHEMES
-
-KERNEL_FILE = Path(__file__).parent / "native" / "libris_batch.so"
-_CHUNK_CELLS = 1 << 21
-_BLOCK = 8          # realisations whose settings share one pass over the channel terms
-MOD_LIMIT = 2.0 ** 24   # rad: the kernel's exact phase wrap holds below this (phase.h)
+KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
+_BLOCK = 8          # realizations whose settings share one pass over the channel terms
 _P = ctypes.POINTER(ctypes.c_double)
 
 
@@ -62,9 +57,9 @@ class _Trajectory:
     """Per-trajectory quantities: a_kc (split in real and imaginary parts, shared read-only
     through :func:`_channel_terms`) and the ideal sums."""
 
-    def __init__(self, engine, p, keep=False):
-        self.a_re, self.a_im = _channel_terms(engine, p, keep)
-        self.ideal = engine.sums(self, p[None])[0]
+    def __init__(self, plant, p, keep=False):
+        self.a_re, self.a_im = _channel_terms(plant, p, keep)
+        self.ideal = plant.sums(self, p[None])[0]
 
 
 _TERMS_CACHE = OrderedDict()    # key -> (a_re, a_im): the last _TERMS_KEEP trajectories
@@ -72,15 +67,15 @@ _TERMS_KEEP = 2
 _TERMS_LOCK = threading.Lock()
 
 
-def _channel_terms(engine, p, keep):
+def _channel_terms(plant, p, keep):
     """a_kc of the true positions p (K, 3). With ``keep`` (a deterministic path) they are kept
     for the next call, so a study that sweeps sigma_n, t_d or the schemes over one path computes
     them once (read-only arrays; they depend on p, the RIS, r_tx, q and the power model; at most
-    _TERMS_KEEP paths of up to _CACHE_CELLS values each are kept)."""
-    cfg = engine.cfg
+    _TERMS_KEEP paths of up to CACHE_CELLS values each are kept)."""
+    cfg = plant.cfg
     p = np.ascontiguousarray(p, dtype=float)
-    K, C = len(p), engine.geometry.size
-    keep = keep and K * C <= _CACHE_CELLS
+    K, C = len(p), plant.geometry.size
+    keep = keep and K * C <= CACHE_CELLS
     if keep:
         key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
                cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power)
@@ -88,9 +83,9 @@ def _channel_terms(engine, p, keep):
             if key in _TERMS_CACHE:
                 _TERMS_CACHE.move_to_end(key)
                 return _TERMS_CACHE[key]
-    ch = engine.channel
+    ch = plant.channel
     a_re, a_im = np.empty((K, C)), np.empty((K, C))
-    step = max(1, _CHUNK_CELLS // C)
+    step = max(1, CHUNK_CELLS // C)
     for k0 in range(0, K, step):
         s = slice(k0, k0 + step)
         terms = ch.terms(p[s])
@@ -109,7 +104,7 @@ def _channel_terms(engine, p, keep):
     return a_re, a_im
 
 
-class _Engine(_Plant):
+class _KernelPlant(Plant):
     """The reference engine's plant of one run configuration, plus the kernel's arrays."""
 
     def __init__(self, cfg, lut):
@@ -139,82 +134,63 @@ class _Engine(_Plant):
                     _ptr(out_re), _ptr(out_im))
         return out_re + 1j * out_im
 
-    def power_dbm(self, s):
+    def sums_dbm(self, s):
         """Received power, dBm, from kernel / matrix-vector cell sums ``s``."""
         return dbm(self.channel.power_of_sum(s, self.cfg.power))
 
 
-def simulate_batch(scenario, modes=SCHEMES, lut=None, progress=None, workers=2):
-    """Run the closed loop like :func:`cosim.reference.simulate`, organised for throughput.
+class BatchEngine:
+    """The closed loop organised for throughput (engine ``batch``); used through
+    :func:`~ris_predictive_control.cosim.run.simulate`.
 
-    Parameters
-    ----------
-    scenario : Scenario
-    modes : sequence of str
-        Schemes ('ideal' always included).
-    lut : PhaseLUT, optional
-    progress : callable, optional
-        ``progress(done, total)`` as realisations complete.
-    workers : int
-        Threads over realisations.
-
-    Returns
-    -------
-    Result
-        With ``engine`` 'batch'.
+    ``workers``: threads over blocks of realizations (the kernel releases the GIL).
     """
-    start = time.perf_counter()
-    modes = check_schemes(modes)
-    cfg = scenario.config
-    engine = _Engine(cfg, lut if lut is not None else PhaseLUT.default())
-    applied = delayed_index(cfg.n_steps, delay_steps(cfg.t_d, cfg.T))
-    shared = None if scenario.stochastic else _Trajectory(engine, scenario.true_positions()[1],
-                                                           keep=True)
-    seeds = _realisation_seeds(cfg)
-    power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
-    first = {}
 
-    def block(rs):
-        """Realisations ``rs``: their predicted series go through the kernel together."""
-        details, series, keys = {}, [], []
+    name = "batch"
+
+    def __init__(self, scenario, modes, lut, workers=2):
+        self.scenario, self.modes = scenario, modes
+        self.workers = check_count("workers", workers)
+        self.plant = _KernelPlant(scenario.config, lut)
+        self.extra = {"engines": {m: self.name for m in modes if m != "ideal"}}
+
+    def _block(self, rs, seeds, shared, applied):
+        """Realizations ``rs``: their predicted series go through the kernel together."""
+        cfg, plant, modes = self.scenario.config, self.plant, self.modes
+        drawn, series, keys = {}, [], []
         for r in rs:
-            traj_rng, loc_seed = seeds[r]
-            t, p = scenario.true_positions(rng=traj_rng)
-            fix_t, fix_y = sample_fixes(t, p, cfg.T_M, cfg.sigma_n, loc_seed, cfg.jitter,
-                                        cfg.dropout)
+            t, p, fix_t, fix_y = draw(self.scenario, seeds[r])
             r_hat = {m: predicted_positions(m, fix_y, fix_t, t, cfg) for m in modes[1:]}
             r_hat["ideal"] = p
-            details[r] = dict(t=t, p=p, fix_t=fix_t, fix_y=fix_y, r_hat=r_hat)
-        out = {}
+            drawn[r] = Realization(t, p, fix_t, fix_y, r_hat, {})
         for r in rs:
-            traj = shared if shared is not None else _Trajectory(engine, details[r]["p"])
-            out[(r, "ideal")] = engine.power_dbm(traj.ideal)
+            real = drawn[r]
+            traj = shared if shared is not None else _Trajectory(plant, real.p)
+            real.power_dbm["ideal"] = plant.sums_dbm(traj.ideal)
             for m in modes[1:]:
-                r_eff = details[r]["r_hat"][m][applied]
+                r_eff = real.r_hat[m][applied]
                 if shared is None:
-                    out[(r, m)] = engine.power_dbm(engine.sums(traj, r_eff[None])[0])
+                    real.power_dbm[m] = plant.sums_dbm(plant.sums(traj, r_eff[None])[0])
                 else:
                     series.append(r_eff)
                     keys.append((r, m))
         if series:
-            for key, s in zip(keys, engine.sums(shared, np.stack(series))):
-                out[key] = engine.power_dbm(s)
-        return rs, out, details
+            for (r, m), s in zip(keys, plant.sums(shared, np.stack(series))):
+                drawn[r].power_dbm[m] = plant.sums_dbm(s)
+        return [(r, drawn[r]) for r in rs]
 
-    blocks = [range(i, min(i + _BLOCK, cfg.realizations))
-              for i in range(0, cfg.realizations, _BLOCK)]
-    done = 0
-    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-        # each block runs in a copy of the caller's context (e.g. kalman.options)
-        futures = [pool.submit(contextvars.copy_context().run, block, b) for b in blocks]
-        for rs, out, details in (f.result() for f in futures):
-            for (r, m), p_dbm in out.items():
-                power[m][r] = p_dbm
-            if 0 in details:
-                first = details[0]
-            done += len(rs)
-            if progress:
-                progress(done, cfg.realizations)
-    windows = loss_windows(scenario)
-    return Result(scenario, modes, power_dbm=power, losses_db=losses_db(power, windows),
-                  windows=windows, engine="batch", wall_s=time.perf_counter() - start, **first)
+    def realizations(self):
+        """Yield (r, :class:`Realization`) as blocks of realizations complete."""
+        cfg = self.scenario.config
+        applied = delayed_index(cfg.n_steps, delay_steps(cfg.t_d, cfg.T))
+        shared = None if self.scenario.stochastic else _Trajectory(
+            self.plant, self.scenario.true_positions()[1], keep=True)
+        seeds = realization_seeds(cfg)
+        blocks = [range(i, min(i + _BLOCK, cfg.realizations))
+                  for i in range(0, cfg.realizations, _BLOCK)]
+        with ThreadPoolExecutor(max_workers=self.workers) as pool:
+            # each block runs in a copy of the caller's context (e.g. kalman.options)
+            futures = [pool.submit(contextvars.copy_context().run, self._block, b, seeds, shared,
+                                   applied) for b in blocks]
+            for future in futures:
+                yield from future.result()

@@ -1,19 +1,17 @@
-"""RIS geometry: an M x N uniform planar array with period D = lambda / 2 (PHYSICS.md section 1)."""
+"""RIS geometry: an M x N uniform planar array with period D = lambda / 2 (docs/physics.md,
+section 1), the distances and two-hop path lengths through its cells, and phase wrapping."""
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import constants as k
-
-_ORTHONORMAL_TOL = 1e-9
+from .checks import check_count, check_positive, check_vector
 
 
 def _unit(name, vector):
-    v = np.asarray(vector, dtype=float)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be 3 finite numbers, got {vector!r}")
-    if abs(np.linalg.norm(v) - 1.0) > _ORTHONORMAL_TOL:
+    v = check_vector(name, vector)
+    if abs(np.linalg.norm(v) - 1.0) > k.ORTHONORMAL_TOLERANCE:
         raise ValueError(f"{name} must be a unit vector, got norm {np.linalg.norm(v):.6g}")
     return v
 
@@ -55,18 +53,20 @@ class RISGeometry:
     cells: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
+        set_ = object.__setattr__
         for name in ("M", "N"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-        if not (np.isfinite(self.frequency) and self.frequency > 0):
-            raise ValueError(f"frequency must be a positive number of Hz, got {self.frequency!r}")
+            set_(self, name, check_count(name, getattr(self, name), k.MAX_CELLS_PER_AXIS))
+        if self.M * self.N > k.MAX_CELLS:
+            raise ValueError(f"M * N must be <= {k.MAX_CELLS}, got {self.M} x {self.N}")
+        check_positive("frequency", self.frequency, "Hz")
+        if self.frequency > k.MAX_FREQUENCY:
+            raise ValueError(f"frequency must be <= {k.MAX_FREQUENCY:g} Hz, got {self.frequency!r}")
         normal = _unit("normal", self.normal)
         axis_m = _unit("axis_m", self.axis_m)
         axis_n = _unit("axis_n", self.axis_n)
         for a, b, names in ((normal, axis_m, "normal, axis_m"), (normal, axis_n, "normal, axis_n"),
                             (axis_m, axis_n, "axis_m, axis_n")):
-            if abs(float(a @ b)) > _ORTHONORMAL_TOL:
+            if abs(float(a @ b)) > k.ORTHONORMAL_TOLERANCE:
                 raise ValueError(f"RIS frame vectors {names} must be orthogonal")
         wavelength = k.C0 / self.frequency
         period = wavelength / 2
@@ -74,7 +74,6 @@ class RISGeometry:
         s_n = (np.arange(self.N) - (self.N - 1) / 2.0) * period
         sm, sn = np.meshgrid(s_m, s_n, indexing="ij")
         cells = sm.reshape(-1, 1) * axis_m + sn.reshape(-1, 1) * axis_n
-        set_ = object.__setattr__
         set_(self, "normal", tuple(normal))
         set_(self, "axis_m", tuple(axis_m))
         set_(self, "axis_n", tuple(axis_n))
@@ -110,3 +109,52 @@ def distances(cells, points):
     s += dy * dy
     s += dz * dz
     return np.sqrt(s, out=s)
+
+
+def path_lengths(geometry, r_tx, r_rx, tx_distances=None):
+    """Two-hop path length |r^t_mn| + |r^r_mn| through every cell.
+
+    Parameters
+    ----------
+    geometry : RISGeometry
+    r_tx : array_like, shape (3,)
+        BS position, m.
+    r_rx : array_like, shape (3,) or (K, 3)
+        UE position(s), m.
+    tx_distances : ndarray, shape (M*N,), optional
+        Precomputed |r^t_mn| (it does not change while the BS and RIS are fixed).
+
+    Returns
+    -------
+    ndarray, shape (M*N,) or (K, M*N)
+        Path lengths, m.
+    """
+    d_t = distances(geometry.cells, r_tx) if tx_distances is None else tx_distances
+    return d_t + distances(geometry.cells, r_rx)
+
+
+def wrap_phase(x):
+    """Wrap phases to [-pi, pi): mod(x + pi, 2 pi) - pi, rad (same shape as ``x``)."""
+    return np.mod(x + k.PI, k.TWO_PI) - k.PI
+
+
+def coherent_phases(geometry, r_tx, r_rx, tx_distances=None):
+    """The reflection phase of every cell that makes the paths through the cells add in phase
+    at ``r_rx``: mod(k0 (|r^t_mn| + |r^r_mn|) + pi, 2 pi) - pi.
+
+    Parameters
+    ----------
+    geometry : RISGeometry
+    r_tx : array_like, shape (3,)
+        BS position, m.
+    r_rx : array_like, shape (3,) or (K, 3)
+        The point(s) to focus on, m.
+    tx_distances : ndarray, shape (M*N,), optional
+        Precomputed |r^t_mn|.
+
+    Returns
+    -------
+    ndarray, shape (M*N,) or (K, M*N)
+        Phases in [-pi, pi), rad, flat cell index m*N + n.
+    """
+    return wrap_phase(geometry.k0 * path_lengths(geometry, r_tx, r_rx, tx_distances))

@@ -7,8 +7,9 @@ One pass per realisation steps, at every control period T and in this order:
    ``r_hat``, ``V`` (direct feedthrough: the setting for t_k) -> ``doStep(t_k, T)``;
 3. per mode, the delay line and the backscatter block: the power at the true UE position.
 
-That is the reference loop's order (``cosim.reference``), so the same fixes give the same
-powers. A step costs three FMI calls at most (set the fix, get r_hat and V in one call, doStep),
+That is the reference loop's order, so the same fixes give the same powers. A mode the FMU does
+not offer (a Kalman reference predictor) runs in the Python controller in the same loop, and
+the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix, get r_hat and V in one call, doStep),
 made through the FMU's C functions with arguments built once per instance: fmpy's wrappers
 convert and check every argument on every call, which cost several times the controller's own
 work at 30 x 30. Inputs keep their values between steps (FMI 2 and 3), so a fix is set only when
@@ -17,7 +18,6 @@ it changed.
 
 import shutil
 import tempfile
-import time
 from functools import partial
 from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint32, c_void_p
 
@@ -27,10 +27,9 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from controller.fmu import fmu_path
-from plant.blocks import Block
-
-from .reference import Result, build_loop, check_schemes, loss_windows, losses_db
+from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
+from ...plant.blocks import Block
+from .blocks import build_loop, python_controller, run_loop
 
 
 class _Buffer:
@@ -195,67 +194,64 @@ class FMUController(Block):
         self.set_output("V", V)
 
 
-def simulate_fmu_loop(scenario, modes=("ideal", "naive", "ops", "opa"), fmi_version=2, lut=None,
-                      progress=None, fmu=None):
-    """Co-simulate ``scenario`` with one controller FMU instance per mode.
+def fmu_modes(model):
+    """The prediction modes a controller FMU offers (the items of its ``mode`` enumeration)."""
+    var = next(v for v in model.modelVariables if v.name == "mode")
+    return tuple(item.name for item in var.declaredType.items)
+
+
+class FMUEngine:
+    """One controller FMU instance per mode, side by side in the block loop (engine ``fmu``);
+    used through :func:`~ris_predictive_control.cosim.run.simulate`.
 
     Parameters
     ----------
-    scenario : Scenario
-    modes : sequence of str
-        'ideal' (always included) and controller modes.
+    scenario, modes, lut
+        As every engine; ``lut`` is used only by the ``ideal`` benchmark and by modes the FMU
+        lacks (the FMUs use the LUT they ship).
     fmi_version : {2, 3}
-    lut : PhaseLUT, optional
-        Used only by the ``ideal`` benchmark's own setting (the FMUs use their shipped LUT).
-    progress : callable, optional
-        ``progress(done, total)`` after each realisation.
     fmu : path, optional
         An FMU file to use instead of the installed one.
-
-    Returns
-    -------
-    Result
-        As :func:`cosim.reference.simulate`, with ``engine`` 'fmu' and ``extra`` holding ``fmi``.
     """
-    start = time.perf_counter()
-    modes = check_schemes(modes)
-    cfg = scenario.config
-    path = fmu if fmu is not None else fmu_path(fmi_version)
-    model = read_model_description(str(path))
-    unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
-    power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
-    first = {}
-    record = ["ue.p", "localizer.y", "localizer.y_time"] + [f"{m}_backscatter.P" for m in modes] \
-        + [f"{m}_controller.r_hat" for m in modes]
-    try:
-        extract(str(path), unzipdir)
-        for r in range(cfg.realizations):
-            instances = []
 
-            def controller(mode, name):
-                inst = ControllerFMU(unzipdir, model, dict(
-                    mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency, r_tx=cfg.r_tx,
-                    M=cfg.M, N=cfg.N, horizon=cfg.horizon), name=name)
-                instances.append(inst)
-                return FMUController(inst, cfg.T, name)
-            try:
-                system = build_loop(scenario, modes, controller, lut, r)
-                out = system.run(cfg.n_steps, cfg.T, record)
-            finally:
-                for inst in instances:
-                    inst.close()
-            for m in modes:
-                power[m][r] = out[f"{m}_backscatter.P"]
-            if r == 0:
-                fix_t, first_idx = np.unique(out["localizer.y_time"], return_index=True)
-                first = dict(t=out["t"], p=out["ue.p"], fix_t=fix_t,
-                             fix_y=out["localizer.y"][first_idx],
-                             r_hat={m: out[f"{m}_controller.r_hat"] for m in modes})
-            if progress:
-                progress(r + 1, cfg.realizations)
-    finally:
-        shutil.rmtree(unzipdir, ignore_errors=True)
-    windows = loss_windows(scenario)
-    return Result(scenario, modes, power_dbm=power, losses_db=losses_db(power, windows),
-                  windows=windows, engine="fmu", wall_s=time.perf_counter() - start,
-                  extra={"fmi": fmi_version}, **first)
+    name = "fmu"
+
+    def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None):
+        self.scenario, self.modes, self.lut = scenario, modes, lut
+        cfg = scenario.config
+        if fmi_version == 2 and (cfg.M, cfg.N) != (FMI2_M, FMI2_N):
+            raise ValueError(f"the FMI 2 controller FMU has a fixed {FMI2_M} x {FMI2_N} RIS, the "
+                             f"run has {cfg.M} x {cfg.N}: use the FMI 3 FMU (--fmi 3)")
+        self.path = fmu if fmu is not None else fmu_path(fmi_version)
+        self.model = read_model_description(str(self.path))
+        offered = fmu_modes(self.model)
+        self.extra = {"fmi": fmi_version, "engines": {
+            m: "fmu" if m in offered else "python" for m in modes if m != "ideal"}}
+
+    def realizations(self):
+        """Yield (r, :class:`Realization`) for every realization, in order."""
+        cfg = self.scenario.config
+        python = python_controller(cfg, self.lut)
+        unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
+        try:
+            extract(str(self.path), unzipdir)
+            for r in range(cfg.realizations):
+                instances = []
+
+                def controller(mode, name):
+                    if self.extra["engines"][mode] == "python":
+                        return python(mode, name)
+                    inst = ControllerFMU(unzipdir, self.model, dict(
+                        mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
+                        r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon), name=name)
+                    instances.append(inst)
+                    return FMUController(inst, cfg.T, name)
+                try:
+                    system = build_loop(self.scenario, self.modes, controller, self.lut, r)
+                    realization = run_loop(system, self.scenario, self.modes)
+                finally:
+                    for inst in instances:
+                        inst.close()
+                yield r, realization
+        finally:
+            shutil.rmtree(unzipdir, ignore_errors=True)

@@ -1,6 +1,9 @@
-"""Physical constants and the paper's default parameters (Tables I and II), in SI units.
+"""Physical constants, the paper's default parameters (Tables I and II) and the limits both
+languages apply, in SI units.
 
-This is the one place in Python where these numbers live; everything else imports them.
+This is the one place in Python where these numbers live; everything else imports them. The C
+FMU keeps its own copy in ``fmu_src/RISController/constants.h`` (and ``phase.h``), and a test
+(``tests/test_constants.py``) checks that every value there equals its twin here.
 """
 
 import numpy as np
@@ -14,7 +17,7 @@ EPS0 = float(_si.epsilon_0)          # vacuum permittivity, F/m
 MU0 = float(_si.mu_0)                # vacuum permeability, H/m
 ETA0 = float(np.sqrt(MU0 / EPS0))    # free-space impedance, Ohm
 
-# System (paper Table II, PHYSICS.md section 1)
+# System (paper Table II; docs/physics.md section 1)
 FREQUENCY = 3.5e9                    # carrier frequency f, Hz
 RIS_M = 30                           # RIS rows
 RIS_N = 30                           # RIS columns
@@ -26,10 +29,10 @@ P_TX = 50.0                          # BS transmit power Pt, W
 BS_PATTERN_Q = 100.0                 # BS pattern exponent q
 T_CONTROL = 1e-3                     # control (and simulation) period T, s
 T_M = 0.1                            # localizer period, s
-T_D = 0.02                           # control delay t_d, s
+T_D = 0.02                           # control delay t_d (and the default estimate t_hat_d), s
 G_R_DIPOLE = 0.71199                 # half-wave dipole gain constant (Appendix A)
 
-# Cell (paper Table I, PHYSICS.md section 2)
+# Cell (paper Table I; docs/physics.md section 2)
 EPS_R = 4.4 - 0.088j                 # substrate relative permittivity
 GAP = 1e-3                           # gap between patches g, m
 SUBSTRATE = 1.57e-3                  # substrate thickness d, m
@@ -42,11 +45,24 @@ C_P = 0.0                            # package capacitance, F
 V_MIN = 0.0                          # reverse voltage range, V
 V_MAX = 12.0
 
-# Observer and predictor
+# Observer, predictor and fix screening (docs/physics.md section 5, docs/reliability.md)
+DEFAULT_MODE = "opa"                 # the FMU's default prediction mode
 REGULAR_TOLERANCE = 1e-9             # |h - T_M| <= tol * T_M counts as a regular fix interval
 HORIZON = 1.0                        # s: longest look-ahead (the FMU's default `horizon`)
+OUTLIER_GATE = 1e4                   # m: a fix this far from its prediction is rejected
+FUTURE_TOLERANCE = 1e-6              # * T_M: how far a fix may be stamped after the current time
+MIN_FIX_INTERVAL = 1e-6              # * T_M: a fix closer than this to the newest is rejected
+ORTHONORMAL_TOLERANCE = 1e-9         # RIS frame: unit length and orthogonality
 
-# LUT
+# LUT (docs/physics.md section 3)
 LUT_BINS = 4096                      # uniform phase bins over [-pi, pi)
 LUT_MAX_BINS = 2**24                 # larger tables are rejected (the FMU indexes bins as int32)
 LUT_VOLTAGE_SAMPLES = 12001          # Gamma(V) samples over [V_MIN, V_MAX] used to build it
+LUT_GRID_TOLERANCE = 1e-9            # rad: how far a file's bin centre may sit from the grid
+
+# Limits of what the controller accepts (the FMU rejects anything beyond them)
+MAX_CELLS_PER_AXIS = 4096            # M and N
+MAX_CELLS = 4194304                  # M * N
+MAX_COORDINATE = 1e6                 # m: larger |y_i|, |r_tx_i| or |r_hat_i| are refused
+MAX_FREQUENCY = 1e15                 # Hz
+MOD_LIMIT = 2.0**24                  # rad: the exact vectorised mod 2 pi holds below this
