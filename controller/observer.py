@@ -88,7 +88,7 @@ class Observer:
         self._t = [float(t)] + self._t[:2]
         self.q += 1
         zero = np.zeros(3)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if self.mode == "naive" or self.q == 0:
                 self.v, self.a = zero, zero
             elif self.q == 1 or self.mode == "ops":

@@ -188,7 +188,8 @@ class RISController:
         was_capped, was_valid = self._capped, self.valid
         est = self.estimator
         est.t_d_hat, est.horizon = self.t_d_hat, self.horizon     # both are tunable
-        r_hat = est.predict(t)
+        with np.errstate(over="ignore", invalid="ignore"):    # a diverging prediction is held
+            r_hat = est.predict(t)
         if not (np.all(np.abs(r_hat) <= k.MAX_COORDINATE) and np.isfinite(est.T_A)):
             if not self._held:
                 self._warn(f"t = {t:.17g} s: the prediction is outside +/- "

@@ -81,26 +81,44 @@ set(fmi2_headers ${include_dir}/fmi2Functions.h ${include_dir}/fmi2FunctionTypes
 set(fmi3_headers ${include_dir}/fmi3Functions.h ${include_dir}/fmi3FunctionTypes.h
     ${include_dir}/fmi3PlatformTypes.h)
 
-# FMI 2 has one scalar variable per cell voltage: generate V[1,1] .. V[30,30], the variables
-# 37 .. 936 of FMI2.xml; the outputs are 26 .. 936 (r_hat .. valid, V), each depending on the
-# inputs 22 .. 25 (y[1..3], y_time)
+# FMI 2 has one scalar variable per cell voltage: generate V[1,1] .. V[M,N] (M = FMI2_M and
+# N = FMI2_N of config.h), the variables after the 36 scalars of FMI2.xml; the outputs are 26 ..
+# the last V (r_hat .. valid, V), each depending on the inputs 22 .. 25 (y[1..3], y_time)
+file(STRINGS "${MODEL_NAME}/config.h" fmi2_size REGEX "#define FMI2_[MN] ")
+string(REGEX MATCH "FMI2_M ([0-9]+)" _ "${fmi2_size}")
+set(FMI2_M ${CMAKE_MATCH_1})
+string(REGEX MATCH "FMI2_N ([0-9]+)" _ "${fmi2_size}")
+set(FMI2_N ${CMAKE_MATCH_1})
+if(NOT FMI2_M OR NOT FMI2_N)
+    message(FATAL_ERROR "FMI2_M / FMI2_N not found in ${MODEL_NAME}/config.h")
+endif()
+math(EXPR last_index "36 + ${FMI2_M} * ${FMI2_N}")
 set(V_VARIABLES "")
 set(OUTPUT_UNKNOWNS "")
 set(INITIAL_UNKNOWNS "")
-foreach(m RANGE 1 30)
-    foreach(n RANGE 1 30)
-        math(EXPR vr "100 + (${m} - 1) * 30 + ${n} - 1")
+foreach(m RANGE 1 ${FMI2_M})
+    foreach(n RANGE 1 ${FMI2_N})
+        math(EXPR vr "100 + (${m} - 1) * ${FMI2_N} + ${n} - 1")
         string(APPEND V_VARIABLES
             "    <ScalarVariable name=\"V[${m},${n}]\" valueReference=\"${vr}\" "
             "description=\"Varactor voltage of cell (m, n) = (${m}, ${n})\" causality=\"output\" "
             "variability=\"discrete\" initial=\"calculated\"><Real unit=\"V\"/></ScalarVariable>\n")
     endforeach()
 endforeach()
-foreach(index RANGE 26 936)
+foreach(index RANGE 26 ${last_index})
     string(APPEND OUTPUT_UNKNOWNS
         "      <Unknown index=\"${index}\" dependencies=\"22 23 24 25\"/>\n")
     string(APPEND INITIAL_UNKNOWNS "      <Unknown index=\"${index}\"/>\n")
 endforeach()
+
+# the shared test vectors ship as the FMUs' reference output (tests/vectors/README.txt)
+set(vectors_dir "${REPO_ROOT}/tests/vectors")
+set(extra_dir "extra/io.github.ris-predictive-control/vectors")
+file(GLOB vector_files CONFIGURE_DEPENDS "${vectors_dir}/*.csv")
+if(NOT vector_files)
+    message(FATAL_ERROR "no test vectors in ${vectors_dir}: run tests/vectors/generate.py")
+endif()
+list(APPEND vector_files "${vectors_dir}/README.txt")
 
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     # no FMA contraction: bit-identical to the Python reference; the last two let sqrt and
@@ -149,7 +167,7 @@ foreach(version 2 3)
         string(APPEND BUILD_SOURCE_FILES "      <SourceFile name=\"${name}\"/>\n")
     endforeach()
     configure_file(${model_dir}/FMI${version}.xml "${stage}/modelDescription.xml" @ONLY)
-    set(contents modelDescription.xml binaries resources sources)
+    set(contents modelDescription.xml binaries resources sources extra)
     set(generated "")
     if(version EQUAL 3)
         set(generated "${CMAKE_CURRENT_BINARY_DIR}/generated/fmi3/buildDescription.xml")
@@ -158,14 +176,16 @@ foreach(version 2 3)
 
     set(fmu "${CMAKE_CURRENT_BINARY_DIR}/${MODEL_NAME}_fmi${version}.fmu")
     add_custom_command(OUTPUT "${fmu}"
-        COMMAND ${CMAKE_COMMAND} -E rm -rf "${stage}/sources" "${stage}/resources"
+        COMMAND ${CMAKE_COMMAND} -E rm -rf "${stage}/sources" "${stage}/resources" "${stage}/extra"
         COMMAND ${CMAKE_COMMAND} -E make_directory "${stage}/sources" "${stage}/resources"
+                "${stage}/${extra_dir}"
+        COMMAND ${CMAKE_COMMAND} -E copy ${vector_files} "${stage}/${extra_dir}"
         COMMAND ${CMAKE_COMMAND} -E copy ${sources} ${headers} ${generated} "${stage}/sources"
         COMMAND ${CMAKE_COMMAND} -E copy "${RIS_LUT_FILE}" "${stage}/resources/lut.csv"
         COMMAND ${CMAKE_COMMAND} -E rm -f "${fmu}"
         COMMAND ${CMAKE_COMMAND} -E tar cf "${fmu}" --format=zip ${contents}
         WORKING_DIRECTORY "${stage}"
-        DEPENDS ${target} ${sources} ${headers} ${generated} "${RIS_LUT_FILE}"
+        DEPENDS ${target} ${sources} ${headers} ${generated} "${RIS_LUT_FILE}" ${vector_files}
                 "${stage}/modelDescription.xml"
         COMMENT "Packaging ${MODEL_NAME}_fmi${version}.fmu"
         VERBATIM)
@@ -176,7 +196,7 @@ add_custom_target(${MODEL_NAME}_fmus ALL DEPENDS ${fmu_files})
 install(FILES ${fmu_files} DESTINATION ris_predictive_control/controller/fmu)
 
 if(RIS_FMU_BUILD_TESTS AND UNIX)
-    add_executable(fmu_harness tests/harness.c tests/badinputs.c)
+    add_executable(fmu_harness tests/harness.c tests/badinputs.c tests/vectors.c)
     target_include_directories(fmu_harness PRIVATE ${include_dir} ${model_dir})
     target_compile_options(fmu_harness PRIVATE ${ris_compile_options})
     set_target_properties(fmu_harness PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)

@@ -5,7 +5,7 @@
 #include "phase.h"
 
 /* phi = mod(k0 (|r_tx - c| + |r_rx - c|) + pi, 2 pi) - pi, in the reference's order. The
-   vectorisable exact remainder holds below RIS_MOD_LIMIT; beyond it (or for non-finite
+   vectorisable exact remainder holds below MOD_LIMIT; beyond it (or for non-finite
    positions) the C library's fmod gives the same numbers, one cell at a time. */
 RIS_CLONES void beamformerPhases(const RisGeometry *geometry, const double distTx[],
                                  const double rRx[3], double phi[]) {
@@ -16,7 +16,7 @@ RIS_CLONES void beamformerPhases(const RisGeometry *geometry, const double distT
     for (size_t i = 0; i < count; i++) {
         double d0 = x0 - cells[3 * i], d1 = x1 - cells[3 * i + 1], d2 = x2 - cells[3 * i + 2];
         double x = k0 * (distTx[i] + sqrt((d0 * d0 + d1 * d1) + d2 * d2)) + PI;
-        outside |= !(x < RIS_MOD_LIMIT);
+        outside |= !(x < MOD_LIMIT);
         phi[i] = risModTwoPi(x) - PI;
     }
     if (outside) {

@@ -1,8 +1,9 @@
 #ifndef CONSTANTS_H
 #define CONSTANTS_H
 
-/* Physical constants and default parameters: the one place they live on the C side
-   (the Python side keeps them in controller/constants.py). */
+/* Physical constants, default parameters and limits: the one place they live on the C side.
+   Their Python twins are in physics/constants.py; tests/test_constants.py checks every value
+   here against its twin. */
 
 #define C0 299792458.0                 /* speed of light in vacuum, m/s */
 #define PI 3.141592653589793           /* the double numpy's np.pi is */
@@ -33,5 +34,6 @@
 #define MAX_COORDINATE 1e6             /* m: larger |y_i| or |r_tx_i| are rejected */
 #define MAX_FREQUENCY 1e15             /* Hz */
 #define LUT_MAX_BINS 16777216          /* 2^24: larger LUT files are rejected */
+#define MOD_LIMIT 16777216.0           /* rad: the exact vectorised mod 2 pi holds below 2^24 */
 
 #endif /* CONSTANTS_H */

@@ -12,23 +12,12 @@
 
 #define LINE_SIZE 512
 
-size_t lutIndex(const PhaseLut *lut, double phi) {
-    double i = floor((phi + PI) * ((double)lut->L / TWO_PI));
-    if (!(i > 0.0)) {
-        return 0;
-    }
-    if (i >= (double)(lut->L - 1)) {
-        return lut->L - 1;
-    }
-    return (size_t)i;
-}
-
 RIS_CLONES static void lutBins(const PhaseLut *lut, const double phi[], int32_t bins[],
                                size_t count) {
     risPhaseBins(phi, count, lut->L, bins);
 }
 
-/* lutIndex for a whole array: bins with vectors, voltages with scalar loads (phase.h) */
+/* the voltage of each phase: bins with vectors, voltages with scalar loads (phase.h) */
 void lutVoltages(const PhaseLut *lut, const double phi[], double V[], size_t count) {
     int32_t bins[RIS_BIN_BLOCK];
     for (size_t start = 0; start < count; start += RIS_BIN_BLOCK) {

@@ -12,7 +12,6 @@ typedef struct {
     double *voltages;  /* V, one per bin */
 } PhaseLut;
 
-size_t lutIndex(const PhaseLut *lut, double phi);
 void lutVoltages(const PhaseLut *lut, const double phi[], double V[], size_t count);
 int lutRead(const char *path, double voltages[], size_t capacity, size_t *L, char *message,
             size_t messageSize);

@@ -7,6 +7,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "constants.h"
+
 /* One binary for any x86-64 that uses AVX2 / AVX-512 where present (function multi-versioning);
  * the arithmetic, and so every result, is the same in each version. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
@@ -15,9 +17,6 @@
 #define RIS_CLONES
 #endif
 
-#define RIS_PI 3.141592653589793
-#define RIS_TWO_PI 6.283185307179586
-
 /* Cody-Waite split of pi / 2 (30-bit leading parts, so n * part is exact for |n| <= 2). */
 #define RIS_HALF_PI_1 1.5707963276654482
 #define RIS_HALF_PI_2 -8.705515692000731e-10
@@ -25,17 +24,16 @@
 #define RIS_INV_HALF_PI 0.6366197723675814
 #define RIS_INV_TWO_PI 0.15915494309189535
 #define RIS_QUOTIENT_BIAS 9.313225746154785e-10
-#define RIS_MOD_LIMIT 16777216.0
 
-/* fmod(x, RIS_TWO_PI) for 0 <= x < 2^24 (RIS_MOD_LIMIT), bit-identical to the C library's fmod and numpy's mod,
+/* fmod(x, TWO_PI) for 0 <= x < 2^24 (MOD_LIMIT), bit-identical to the C library's fmod and numpy's mod,
  * but vectorisable. The quotient estimate n = floor(x / 2pi + 2^-30) is never too small (the
  * product's rounding error is far below the bias) and at most one too large. The remainder
  * x - n 2pi is then a multiple of ulp(2pi) in (-2pi, 2pi), hence representable, and fma()
  * delivers it with one rounding, i.e. exactly; adding 2pi to a negative remainder is exact too. */
 static inline __attribute__((always_inline)) double risModTwoPi(double x) {
     double n = floor(x * RIS_INV_TWO_PI + RIS_QUOTIENT_BIAS);
-    double r = fma(-n, RIS_TWO_PI, x);
-    return r < 0.0 ? r + RIS_TWO_PI : r;
+    double r = fma(-n, TWO_PI, x);
+    return r < 0.0 ? r + TWO_PI : r;
 }
 
 /* sin and cos of phi in [-pi, pi) to about 1 ulp: quadrant reduction to |r| <= pi/4 and
@@ -62,9 +60,9 @@ static inline __attribute__((always_inline)) void risSinCos(double phi, double *
  * look-up 2.5x slower on the machines measured, so the readers are not multi-versioned. */
 static inline __attribute__((always_inline)) void risPhaseBins(const double *phi, size_t n,
                                                                size_t L, int32_t *bins) {
-    const double scale = (double)L / RIS_TWO_PI, last = (double)(L - 1);
+    const double scale = (double)L / TWO_PI, last = (double)(L - 1);
     for (size_t i = 0; i < n; i++) {
-        double x = floor((phi[i] + RIS_PI) * scale);
+        double x = floor((phi[i] + PI) * scale);
         x = x > 0.0 ? x : 0.0;
         x = x < last ? x : last;
         bins[i] = (int32_t)x;

@@ -28,7 +28,7 @@ static RIS_INLINE void cellPhases(long C, const double *cx, const double *cy, co
     for (c = 0; c < C; c++) {
         double dx = rx - cx[c], dy = ry - cy[c], dz = rz - cz[c];
         double d = sqrt(dx * dx + dy * dy + dz * dz);
-        phi[c] = risModTwoPi(k0 * (dt[c] + d) + RIS_PI) - RIS_PI;
+        phi[c] = risModTwoPi(k0 * (dt[c] + d) + PI) - PI;
     }
 }
 
@@ -130,7 +130,7 @@ RIS_CLONES RIS_EXPORT void risPhaseArrays(long n, const double *x, double *wrap,
                                           double *c) {
     long i;
     for (i = 0; i < n; i++) {
-        wrap[i] = risModTwoPi(x[i] + RIS_PI) - RIS_PI;
+        wrap[i] = risModTwoPi(x[i] + PI) - PI;
         risSinCos(wrap[i], &s[i], &c[i]);
     }
 }

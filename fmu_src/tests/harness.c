@@ -5,8 +5,9 @@
 
    It runs a UE1-like track (fix every 100 steps of 1 ms), saves and serializes the FMU state
    half-way, replays the second half from both and checks the outputs are identical, exercises
-   error paths, bad inputs (badinputs.c) and random call sequences (fuzz calls, default 20000)
-   and prints a checksum and the time per step. Exit status 0: all checks passed. */
+   error paths, bad inputs (badinputs.c) and random call sequences (fuzz calls, default 20000),
+   replays the shared test vectors the FMU ships in extra/ (vectors.c) and prints a checksum and
+   the time per step. Exit status 0: all checks passed. */
 
 #include "harness.h"
 
@@ -55,6 +56,11 @@ static fmi2CallbackFunctions callbacks2 = {logger2, countingCalloc, countingFree
 
 int instantiate(Harness *h, const char *dir, const char *name, int mode,
                        const char *lutFile, size_t M, size_t N) {
+    return instantiateWith(h, dir, name, mode, lutFile, M, N, NULL, 0);
+}
+
+int instantiateWith(Harness *h, const char *dir, const char *name, int mode, const char *lutFile,
+                    size_t M, size_t N, const RealParameter reals[], size_t nReals) {
     char uri[4096];
     int ok;
     h->cells = M * N;
@@ -72,6 +78,9 @@ int instantiate(Harness *h, const char *dir, const char *name, int mode,
         F2(fmi2SetInteger)(h->instance, &vrMode, 1, &modeValue);
         if (lutFile) {
             F2(fmi2SetString)(h->instance, &vrLut, 1, &lutFile);
+        }
+        for (size_t i = 0; i < nReals; i++) {
+            F2(fmi2SetReal)(h->instance, &reals[i].vr, 1, &reals[i].value);
         }
         ok = F2(fmi2ExitInitializationMode)(h->instance) == fmi2OK;
     } else {
@@ -92,6 +101,9 @@ int instantiate(Harness *h, const char *dir, const char *name, int mode,
         F3(fmi3SetInt64)(h->instance, &vrMode, 1, &modeValue, 1);
         if (lutFile) {
             F3(fmi3SetString)(h->instance, &vrLut, 1, &lutFile, 1);
+        }
+        for (size_t i = 0; i < nReals; i++) {
+            F3(fmi3SetFloat64)(h->instance, &reals[i].vr, 1, &reals[i].value, 1);
         }
         ok = F3(fmi3ExitInitializationMode)(h->instance) == fmi3OK;
     }
@@ -293,6 +305,7 @@ int main(int argc, char *argv[]) {
     }
     badInputs(h, argv[2]);
     randomCalls(h, argv[2], calls, 1);
+    checkVectors(h, argv[2]);
     if (h->version == 2) {
         CHECK(allocations == 0, "%ld blocks allocated through the callbacks were not freed",
               allocations);

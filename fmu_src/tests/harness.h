@@ -1,8 +1,8 @@
 #ifndef HARNESS_H
 #define HARNESS_H
 
-/* Shared by the fmpy-free test harness (harness.c) and its bad-input and random-call checks
-   (badinputs.c). */
+/* Shared by the fmpy-free test harness (harness.c), its bad-input and random-call checks
+   (badinputs.c) and the replay of the shared test vectors (vectors.c). */
 
 #define _POSIX_C_SOURCE 200809L
 
@@ -22,6 +22,11 @@
 #define GUID INSTANTIATION_TOKEN
 #define MAX_CELLS 900
 #define T_STEP 1e-3
+
+typedef struct {
+    unsigned int vr;
+    double value;
+} RealParameter;
 
 typedef struct {
     int version;
@@ -57,11 +62,14 @@ void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category
 Function *symbol(const Harness *h, const char *name);
 int instantiate(Harness *h, const char *dir, const char *name, int mode, const char *lutFile,
                 size_t M, size_t N);
+int instantiateWith(Harness *h, const char *dir, const char *name, int mode, const char *lutFile,
+                    size_t M, size_t N, const RealParameter reals[], size_t nReals);
 void freeInstance(Harness *h);
 void truePosition(double t, double p[3]);
 int step(Harness *h, long k, double out[]);
 
 void badInputs(Harness *h, const char *dir);
 void randomCalls(Harness *h, const char *dir, long calls, unsigned long seed);
+void checkVectors(Harness *h, const char *dir);
 
 #endif /* HARNESS_H */

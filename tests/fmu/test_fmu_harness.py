@@ -1,5 +1,6 @@
-"""The fmpy-free C harness (fmu_src/tests/harness.c, badinputs.c) drives both FMUs through
-dlopen: state round trip, error paths, bad inputs, random calls and, where valgrind is
+"""The fmpy-free C harness (fmu_src/tests/harness.c, badinputs.c, vectors.c) drives both FMUs
+through dlopen: state round trip, error paths, bad inputs, random calls, the shared test vectors
+the FMUs ship and, where valgrind is
 installed, a memory check (the sanitizer build is fmu_src/tests/check_memory.sh)."""
 
 import shutil
@@ -21,7 +22,8 @@ def harness(tmp_path_factory):
     subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                     "-I", str(SOURCE / "include"), "-I", str(SOURCE / "RISController"),
                     "-o", str(exe), str(SOURCE / "tests" / "harness.c"),
-                    str(SOURCE / "tests" / "badinputs.c"), "-ldl", "-lm"],
+                    str(SOURCE / "tests" / "badinputs.c"), str(SOURCE / "tests" / "vectors.c"),
+                    "-ldl", "-lm"],
                    check=True, capture_output=True)
     return exe
 
@@ -32,6 +34,7 @@ def test_harness(version, harness, extracted):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "all checks passed" in result.stdout
+    assert "test vectors: 10 cases" in result.stdout and "0 steps differ" in result.stdout
 
 
 @pytest.mark.skipif(not shutil.which("valgrind"), reason="valgrind is not installed")

@@ -1,0 +1,89 @@
+"""The C FMU and the Python reference use the same numbers: every constant of
+fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the numerical
+constants of phase.h that have a meaning outside it) equals its twin in Python, and a C constant
+without a twin fails this test until one is named here."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ris_predictive_control.controller import fmu
+from ris_predictive_control.controller.lut import LUT_COLUMNS
+from ris_predictive_control.controller.observer import MODE_NUMBERS
+from ris_predictive_control.physics import constants as k
+
+SOURCE = Path(__file__).parents[1] / "fmu_src" / "RISController"
+DEFINE = re.compile(r"^#define\s+([A-Z_0-9]+)\s+(.+?)\s*(?:/\*.*)?$")
+
+# C name -> its Python value
+TWINS = {
+    "C0": k.C0, "PI": k.PI, "TWO_PI": k.TWO_PI, "REGULAR_TOLERANCE": k.REGULAR_TOLERANCE,
+    "ORTHONORMAL_TOLERANCE": k.ORTHONORMAL_TOLERANCE, "LUT_GRID_TOLERANCE": k.LUT_GRID_TOLERANCE,
+    "FUTURE_TOLERANCE": k.FUTURE_TOLERANCE, "MIN_FIX_INTERVAL": k.MIN_FIX_INTERVAL,
+    "DEFAULT_MODE": MODE_NUMBERS[k.DEFAULT_MODE], "DEFAULT_T_D_HAT": k.T_D,
+    "DEFAULT_T_M": k.T_M, "DEFAULT_M": k.RIS_M, "DEFAULT_N": k.RIS_N,
+    "DEFAULT_FREQUENCY": k.FREQUENCY, "DEFAULT_HORIZON": k.HORIZON,
+    "DEFAULT_OUTLIER_GATE": k.OUTLIER_GATE, "DEFAULT_R_TX": k.R_TX,
+    "DEFAULT_RIS_NORMAL": k.RIS_NORMAL, "DEFAULT_RIS_AXIS_M": k.RIS_AXIS_M,
+    "DEFAULT_RIS_AXIS_N": k.RIS_AXIS_N, "MAX_CELLS_PER_AXIS": k.MAX_CELLS_PER_AXIS,
+    "MAX_CELLS": k.MAX_CELLS, "MAX_COORDINATE": k.MAX_COORDINATE,
+    "MAX_FREQUENCY": k.MAX_FREQUENCY, "LUT_MAX_BINS": k.LUT_MAX_BINS, "MOD_LIMIT": k.MOD_LIMIT,
+    "FMI2_M": fmu.FMI2_M, "FMI2_N": fmu.FMI2_N, "LUT_HEADER": ",".join(LUT_COLUMNS),
+}
+C_ONLY = {
+    "CONSTANTS_H": "include guard",
+    "LUT_FILE_NAME": "the FMU's resource file name",
+}
+
+
+def c_value(text):
+    """A #define's value as Python: a number, a tuple of numbers, or a string."""
+    text = text.strip()
+    if text.startswith('"'):
+        return text.strip('"')
+    if text.startswith("{"):
+        return tuple(float(x) for x in text.strip("{}").split(","))
+    return float(text)
+
+
+def defines(path, names=None):
+    out = {}
+    for line in path.read_text().splitlines():
+        m = DEFINE.match(line.strip())
+        if m and (names is None or m.group(1) in names):
+            out[m.group(1)] = c_value(m.group(2)) if m.group(2).strip() else None
+    return out
+
+
+C_CONSTANTS = {**defines(SOURCE / "constants.h"),
+               **defines(SOURCE / "config.h", {"FMI2_M", "FMI2_N"}),
+               **defines(SOURCE / "lut.h", {"LUT_HEADER"})}
+
+
+def test_every_c_constant_has_a_python_twin():
+    missing = set(C_CONSTANTS) - set(TWINS) - set(C_ONLY)
+    assert not missing, f"C constants without a Python twin: {sorted(missing)}"
+    assert set(TWINS) <= set(C_CONSTANTS), sorted(set(TWINS) - set(C_CONSTANTS))
+
+
+@pytest.mark.parametrize("name", sorted(TWINS))
+def test_c_and_python_agree(name):
+    c, py = C_CONSTANTS[name], TWINS[name]
+    if isinstance(py, str):
+        assert c == py
+    else:
+        np.testing.assert_array_equal(np.asarray(c, dtype=float), np.asarray(py, dtype=float))
+
+
+def test_phase_h_uses_the_shared_constants():
+    """phase.h once had its own copies of pi, 2 pi and the mod limit."""
+    text = (SOURCE / "phase.h").read_text()
+    assert '#include "constants.h"' in text
+    assert not re.search(r"#define\s+(RIS_)?(TWO_)?PI\s|#define\s+\w*MOD_LIMIT\s", text)
+
+
+def test_fmi2_size_is_read_by_the_build():
+    cmake = (SOURCE.parent / "CMakeLists.txt").read_text()
+    assert "FMI2_M ([0-9]+)" in cmake and "RANGE 1 30" not in cmake

@@ -1,0 +1,176 @@
+"""Write the shared test vectors of the controller: fixes in; r_hat, T_A, valid, the warning
+flag and a checksum of V out, step by step, as the Python controller
+(:class:`ris_predictive_control.controller.ris_controller.RISController`) computes them.
+
+The same files are read by pytest (tests/fmu/test_fmu_vectors.py: the Python controller and
+both FMUs must reproduce them bit for bit) and by the C harness (fmu_src/tests/vectors.c), and
+ship inside the FMUs as their reference output (``extra/``). Format (docs/fmu.md):
+
+    # <description>
+    # parameters: mode=<naive|ops|opa> T_M=<s> t_d_hat=<s> horizon=<s> outlier_gate=<m>
+    time,y1,y2,y3,y_time,r_hat1,r_hat2,r_hat3,T_A,valid,warning,V_crc32
+
+one row per control step: set y, y_time (at every step), read the outputs at ``time``, then
+doStep to the next row's time. Numbers are shortest round-trip decimals ("nan", "inf"
+allowed in the inputs); V_crc32 is the CRC-32 (zlib) of the M*N = 30 x 30 voltages as IEEE 754
+binary64 little-endian bytes. Regenerate after a deliberate change of the controller:
+
+    python tests/vectors/generate.py
+"""
+
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+from ris_predictive_control.controller.predictor import latest_fix
+from ris_predictive_control.controller.ris_controller import RISController
+from ris_predictive_control.cosim.realization import draw, realization_seeds
+from ris_predictive_control.cosim.scenarios import load_scenario
+
+HERE = Path(__file__).parent
+T = 1e-3
+COLUMNS = ("time", "y1", "y2", "y3", "y_time", "r_hat1", "r_hat2", "r_hat3", "T_A", "valid",
+           "warning", "V_crc32")
+PARAMETERS = ("mode", "T_M", "t_d_hat", "horizon", "outlier_gate")
+
+
+def v_checksum(V):
+    """CRC-32 of the voltages as little-endian binary64."""
+    return zlib.crc32(np.asarray(V, dtype="<f8").tobytes())
+
+
+def held(fix_t, fix_y, step_t):
+    """The localizer's output at every step: the newest fix and its time stamp."""
+    idx = latest_fix(fix_t, step_t)
+    return fix_y[idx], fix_t[idx]
+
+
+def scenario_fixes(steps, **overrides):
+    """UE1 (paper-fit, sigma_n = 0.1 m) fixes of realization 0, held at every step."""
+    sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.1, seed=7, **overrides)
+    t, _, fix_t, fix_y = draw(sc, realization_seeds(sc.config)[0])
+    y, y_time = held(fix_t, fix_y, t[:steps])
+    return t[:steps], y, y_time
+
+
+def track(t):
+    """A UE1-like path: 20 m/s along x, 4 m/s^2 along y."""
+    t = np.asarray(t, dtype=float)
+    return np.stack([10.0 + 20.0 * t, 50.0 - 2.0 * t * t, np.full_like(t, -30.0)], axis=-1)
+
+
+def scripted(steps, events):
+    """Inputs from ``events`` [(first step, y, y_time)], each held until the next one."""
+    t = np.arange(steps) * T
+    y, y_time = np.empty((steps, 3)), np.empty(steps)
+    for i, (k, yi, ti) in enumerate(events):
+        stop = events[i + 1][0] if i + 1 < len(events) else steps
+        y[k:stop], y_time[k:stop] = yi, ti
+    return t, y, y_time
+
+
+def bad_inputs(steps=1000):
+    """Every screening rule, a capped look-ahead and the re-acquisition of a real jump."""
+    p = lambda s: track(s)                               # noqa: E731
+    jump = np.array([0.0, 8.0, 0.0])
+    return scripted(steps, [
+        (0, p(0.0), 0.0), (100, p(0.1), 0.1),
+        (150, [np.nan, 0.0, 0.0], 0.15),                 # not finite
+        (160, p(0.1), 0.1),                              # the newest fix again: valid
+        (170, p(0.17), np.inf),                          # not finite (time)
+        (180, p(0.1), 0.1), (200, p(0.2), 0.2),
+        (210, p(0.15), 0.15),                            # backwards
+        (220, p(0.2) + 1.0, 0.2),                        # same time stamp, another y
+        (230, p(0.2), float(np.nextafter(0.2, 1.0))),    # one ulp after the newest
+        (240, p(0.5), 0.5),                              # from the future
+        (260, [2e6, 0.0, 0.0], 0.26),                    # out of range
+        (300, p(0.3), 0.3),
+        (400, p(0.4) + jump, 0.4),                       # outlier (8 m > 5 m), held
+        (800, p(0.8) + jump, 0.8),                       # newest fix older than the horizon
+        (900, p(0.9) + jump, 0.9)])
+
+
+CASES = {
+    # name: (description, parameters, inputs)
+    "ue1-naive": ("UE1 paper-fit fixes, sigma_n = 0.1 m, naive",
+                  dict(mode="naive"), lambda: scenario_fixes(400)),
+    "ue1-ops": ("UE1 paper-fit fixes, sigma_n = 0.1 m, OPS",
+                dict(mode="ops"), lambda: scenario_fixes(400)),
+    "ue1-opa": ("UE1 paper-fit fixes, sigma_n = 0.1 m, OPA",
+                dict(mode="opa"), lambda: scenario_fixes(400)),
+    "irregular-ops": ("UE1 with 20 ms jitter and 30 % dropouts (divided differences), OPS",
+                      dict(mode="ops"), lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
+    "irregular-opa": ("UE1 with 20 ms jitter and 30 % dropouts (divided differences), OPA",
+                      dict(mode="opa"), lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
+    "bad-inputs-naive": ("every fix-screening rule, a capped look-ahead, a real jump, naive",
+                         dict(mode="naive", horizon=0.35, outlier_gate=5.0), bad_inputs),
+    "bad-inputs-ops": ("every fix-screening rule, a capped look-ahead, a real jump, OPS",
+                       dict(mode="ops", horizon=0.35, outlier_gate=5.0), bad_inputs),
+    "bad-inputs-opa": ("every fix-screening rule, a capped look-ahead, a real jump, OPA",
+                       dict(mode="opa", horizon=0.35, outlier_gate=5.0), bad_inputs),
+    "held-prediction": ("an accepted fix pair 0.1 us apart: the prediction leaves +/- 1e6 m "
+                        "and the setting is held; then a normal fix", dict(
+                            mode="ops", outlier_gate=0.0), lambda: scripted(12, [
+                                (0, [0.0, 0.0, 0.0], 0.0), (1, [9e3, 0.0, 0.0], 1e-7),
+                                (6, [9e3, 0.0, 0.0], 0.005)])),
+    "degenerate": ("T_M = 1e-300: the divided differences overflow and the fix is rejected",
+                   dict(mode="opa", T_M=1e-300, outlier_gate=0.0), lambda: scripted(8, [
+                       (0, [0.0, 0.0, 0.0], 0.0), (1, [1e6, 0.0, 0.0], 1e-290),
+                       (2, [0.0, 0.0, 0.0], 2e-290)])),
+}
+DEFAULTS = dict(T_M=0.1, t_d_hat=0.02, horizon=1.0, outlier_gate=1e4)
+
+
+def case_parameters(parameters):
+    """A case's parameters with the FMU defaults filled in, in PARAMETERS order."""
+    full = {**DEFAULTS, **parameters}
+    return {name: full[name] for name in PARAMETERS}
+
+
+def run_case(parameters, t, y, y_time):
+    """The rows of a case as the Python controller computes them (tuples, COLUMNS order)."""
+    p = case_parameters(parameters)
+    c = RISController(p["mode"], p["T_M"], p["t_d_hat"], horizon=p["horizon"],
+                      outlier_gate=p["outlier_gate"])
+    rows = []
+    for k in range(len(t)):
+        c.step(t[k], y[k], y_time[k])
+        rows.append((float(t[k]), *map(float, y[k]), float(y_time[k]), *map(float, c.r_hat),
+                     float(c.T_A), int(c.valid), int(c.warning is not None), v_checksum(c.V)))
+    return rows
+
+
+def case_text(name):
+    """The file content of one case."""
+    description, parameters, inputs = CASES[name]
+    p = case_parameters(parameters)
+    lines = [f"# {name}: {description}",
+             "# parameters: " + " ".join(f"{k}={v!r}" if k != "mode" else f"{k}={v}"
+                                         for k, v in p.items()),
+             ",".join(COLUMNS)]
+    lines += [",".join(repr(x) for x in row) for row in run_case(parameters, *inputs())]
+    return "\n".join(lines) + "\n"
+
+
+def read_case(path):
+    """A vector file -> (parameters dict, rows: ndarray (K, len(COLUMNS)) of float)."""
+    lines = Path(path).read_text().splitlines()
+    params = dict(item.split("=", 1) for item in lines[1].split(":", 1)[1].split())
+    params = {k: v if k == "mode" else float(v) for k, v in params.items()}
+    if lines[2] != ",".join(COLUMNS):
+        raise ValueError(f"{path}: expected the header {','.join(COLUMNS)}")
+    rows = np.array([[float(x) for x in line.split(",")] for line in lines[3:]])
+    return params, rows
+
+
+def case_files():
+    """The vector files, sorted."""
+    return sorted(HERE.glob("*.csv"))
+
+
+if __name__ == "__main__":
+    for name in CASES:
+        path = HERE / f"{name}.csv"
+        path.write_text(case_text(name))
+        print(f"wrote {path}")
