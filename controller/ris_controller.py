@@ -81,6 +81,8 @@ class RISController:
         Varactor voltages, V.
     valid : bool
         The outputs are the normal prediction from the inputs as set.
+    capped : bool
+        The look-ahead was capped at ``horizon``.
     verdict : FixVerdict
         What the screening made of the inputs at the last step.
     warning : str or None
@@ -124,7 +126,7 @@ class RISController:
 
     def _fallback(self):
         """Before the first accepted fix: every cell at the voltage of phase 0."""
-        self.r_hat, self.T_A, self._capped = np.zeros(3), 0.0, False
+        self.r_hat, self.T_A, self.capped = np.zeros(3), 0.0, False
         self.V = self.lut.voltage(np.zeros(self.geometry.size))
         self.valid = False
 
@@ -185,7 +187,7 @@ class RISController:
         if self.estimator.q < 0:
             self._fallback()
             return
-        was_capped, was_valid = self._capped, self.valid
+        was_capped, was_valid = self.capped, self.valid
         est = self.estimator
         est.t_d_hat, est.horizon = self.t_d_hat, self.horizon     # both are tunable
         with np.errstate(over="ignore", invalid="ignore"):    # a diverging prediction is held
@@ -197,11 +199,11 @@ class RISController:
             self._held, self.valid = True, False
             return
         self._held = False
-        self.r_hat, self.T_A, self._capped = np.array(r_hat, dtype=float), est.T_A, est.capped
+        self.r_hat, self.T_A, self.capped = np.array(r_hat, dtype=float), est.T_A, est.capped
         self.V = self.lut.voltage(phases(self.geometry, self.r_tx, self.r_hat,
                                          self._tx_distances))
-        self.valid = self._screen.input_is_fix and not self._capped
-        if self._capped and not was_capped:
+        self.valid = self._screen.input_is_fix and not self.capped
+        if self.capped and not was_capped:
             self._warn(f"t = {t:.17g} s: no new fix since y_time = {est.newest[1]:.17g} s; the "
                        f"look-ahead is capped at horizon = {self.horizon:g} s")
         elif self.valid and not was_valid:

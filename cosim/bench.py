@@ -15,7 +15,6 @@ reported.
 import json
 import math
 import os
-import resource
 import shutil
 import statistics
 import subprocess

@@ -51,7 +51,8 @@ def _parser():
                      help="fmu: the controller FMU via fmpy (default); reference: the Python "
                           "closed loop, vectorised; batch: the same, organised for throughput; "
                           "blocks: the FMU engine's loop with the Python controller")
-    run.add_argument("--fmi", type=int, default=2, choices=[2, 3])
+    run.add_argument("--fmi", type=int, choices=[2, 3],
+                     help="FMI version of the controller FMU (fmu engine; default 2)")
     run.add_argument("--sigma-n", type=float, help="localizer noise std, m")
     run.add_argument("--td", type=float, help="control delay t_d, s")
     run.add_argument("--td-hat", type=float, help="estimated control delay, s (default t_d)")
@@ -95,16 +96,16 @@ def _run(args):
         probe.unlink()
     except OSError as exc:
         raise UsageError(f"cannot write to output folder {out}: {exc.strerror}") from None
-    options = {"fmi_version": args.fmi} if args.engine == "fmu" else {}
+    options = {} if args.fmi is None else {"fmi_version": args.fmi}
     result = simulate(scenario, args.modes, args.engine, progress=_progress(
         scenario.config.realizations), **options)
     write_all(result, out)
     print(f"{scenario.name} ({scenario.profile}, engine {result.engine}"
-          f"{', FMI ' + str(args.fmi) if result.engine == 'fmu' else ''}): "
+          f"{', FMI ' + str(result.extra['fmi']) if 'fmi' in result.extra else ''}): "
           f"{scenario.config.n_steps} steps x {scenario.config.realizations} realisation(s) "
           f"in {result.wall_s:.2f} s")
     python = [m for m, e in result.extra["engines"].items() if e == "python"]
-    if result.engine == "fmu" and python:
+    if "fmi" in result.extra and python:
         print(f"note: the FMU has no mode {', '.join(python)}; ran in the Python controller")
     print("loss vs ideal (dB):")
     print(loss_table(result))

@@ -32,6 +32,7 @@ from scipy.linalg import solve_discrete_lyapunov
 
 from ..controller import kalman
 from ..physics import constants as k
+from ..physics.checks import check_choice
 from .files import atomic_write
 from .plots import plot_analysis
 
@@ -42,14 +43,13 @@ PADE_ORDERS = (1, 2, 4)
 
 def fir_coefficients(mode, tau, T_M):
     """Taps h (newest fix first) of naive / OPS / OPA for look-ahead ``tau`` s."""
+    check_choice("FIR predictor", mode, FIR_MODES)
     a = tau / T_M
     if mode == "naive":
         return np.array([1.0])
     if mode == "ops":
         return np.array([1.0 + a, -a])
-    if mode == "opa":
-        return np.array([(1 + a) * (2 + a) / 2, -a * (2 + a), a * (1 + a) / 2])
-    raise ValueError(f"unknown FIR predictor {mode!r}; expected one of {', '.join(FIR_MODES)}")
+    return np.array([(1 + a) * (2 + a) / 2, -a * (2 + a), a * (1 + a) / 2])
 
 
 def noise_gain_closed_form(mode, alpha):
@@ -61,15 +61,14 @@ def noise_gain_closed_form(mode, alpha):
     >>> round(noise_gain_closed_form("ops", 0.2), 6)
     1.216553
     """
+    check_choice("FIR predictor", mode, FIR_MODES)
     a = alpha
     if mode == "naive":
         return 1.0
     if mode == "ops":
         return float(np.sqrt((1 + a) ** 2 + a ** 2))
-    if mode == "opa":
-        return float(np.sqrt(((1 + a) * (2 + a) / 2) ** 2 + (a * (2 + a)) ** 2
-                             + (a * (1 + a) / 2) ** 2))
-    raise ValueError(f"unknown FIR predictor {mode!r}; expected one of {', '.join(FIR_MODES)}")
+    return float(np.sqrt(((1 + a) * (2 + a) / 2) ** 2 + (a * (2 + a)) ** 2
+                         + (a * (1 + a) / 2) ** 2))
 
 
 def fir_system(mode, tau, T_M):
@@ -103,10 +102,7 @@ def kalman_steady_state(mode, T_M, sigma_n, opts=None):
     """
     opts = opts or kalman.current_options()
     q_cv, q_ca = kalman.densities(T_M, opts)
-    model = KALMAN_MODELS.get(mode)
-    if model is None:
-        raise ValueError(f"no steady-state model for {mode!r}; expected one of "
-                         f"{', '.join(KALMAN_MODELS)}")
+    model = KALMAN_MODELS[check_choice("steady-state Kalman model", mode, tuple(KALMAN_MODELS))]
     density = q_cv if model == "cv" else q_ca
     F, Q = _model(model, T_M, density)
     n = len(F)

@@ -29,6 +29,9 @@ from .losses import loss_windows, losses_db
 
 SCHEMES = ("ideal", "naive", "ops", "opa")
 ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEngine)}
+# engine options for a run that is one of many running in parallel (a sweep's points): one
+# thread each, and FMI 3, which takes any RIS size
+PARALLEL_OPTIONS = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3}}
 
 
 def check_schemes(modes):

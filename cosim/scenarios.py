@@ -58,10 +58,7 @@ def check_trajectory(where, trajectory):
     """Validate a trajectory spec (dict with ``kind`` and that kind's keys); ValueError if not."""
     if not isinstance(trajectory, dict):
         raise ValueError(f"{where}: trajectory must be an object, got {trajectory!r}")
-    kind = trajectory.get("kind")
-    if kind not in TRAJECTORY_KEYS:
-        raise ValueError(f"{where}: unknown trajectory kind {kind!r}; expected one of "
-                         f"{', '.join(TRAJECTORY_KEYS)}")
+    kind = check_choice(f"trajectory kind in {where}", trajectory.get("kind"), TRAJECTORY_KEYS)
     for key, shape in TRAJECTORY_KEYS[kind].items():
         if key not in trajectory:
             raise ValueError(f"{where}: a {kind} trajectory needs {key!r}")
@@ -272,8 +269,7 @@ def load_scenario(name, profile=DEFAULT_PROFILE, trajectory=None, **overrides):
     Scenario
     """
     profiles = load_profiles()
-    if profile not in profiles:
-        raise ValueError(f"unknown profile {profile!r}; expected one of {', '.join(profiles)}")
+    check_choice("profile", profile, tuple(profiles))
     path = data_file(name, SCENARIO_DIR, "scenario")
     data = read_json(path, "scenario file")
     _check_scenario_file(path, data)

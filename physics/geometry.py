@@ -140,21 +140,6 @@ def wrap_phase(x):
 
 def coherent_phases(geometry, r_tx, r_rx, tx_distances=None):
     """The reflection phase of every cell that makes the paths through the cells add in phase
-    at ``r_rx``: mod(k0 (|r^t_mn| + |r^r_mn|) + pi, 2 pi) - pi.
-
-    Parameters
-    ----------
-    geometry : RISGeometry
-    r_tx : array_like, shape (3,)
-        BS position, m.
-    r_rx : array_like, shape (3,) or (K, 3)
-        The point(s) to focus on, m.
-    tx_distances : ndarray, shape (M*N,), optional
-        Precomputed |r^t_mn|.
-
-    Returns
-    -------
-    ndarray, shape (M*N,) or (K, M*N)
-        Phases in [-pi, pi), rad, flat cell index m*N + n.
-    """
+    at ``r_rx``: mod(k0 (|r^t_mn| + |r^r_mn|) + pi, 2 pi) - pi, rad, in [-pi, pi), flat cell
+    index m*N + n; arguments and shapes as :func:`path_lengths`."""
     return wrap_phase(geometry.k0 * path_lengths(geometry, r_tx, r_rx, tx_distances))

@@ -19,7 +19,7 @@ from tqdm import tqdm
 from ...controller import kalman
 from ...physics.checks import check_choice, check_count
 from ..losses import loss_series, loss_windows, realization_losses
-from ..run import ENGINES, simulate
+from ..run import ENGINES, PARALLEL_OPTIONS, simulate
 from ..scenarios import load_scenario
 from .store import RESULTS_FILE, append_record, finite_or_none, read_records, write_outputs
 from .study import Study, load_study, point_key, resolve_point, study_from_data
@@ -32,10 +32,8 @@ def run_point(study_data, params, engine="reference"):
     name, kwargs, kalman_opts = resolve_point(study, params)
     scenario = load_scenario(name, seed=seed, **kwargs)
     start = time.perf_counter()
-    # the points themselves run in parallel; FMI 3 takes any RIS size
-    options = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3}}.get(engine, {})
     with kalman.options(**kalman_opts):
-        result = simulate(scenario, study.modes, engine, **options)
+        result = simulate(scenario, study.modes, engine, **PARALLEL_OPTIONS.get(engine, {}))
     per = realization_losses(result.power_dbm, loss_windows(scenario))
     record = {
         "key": point_key(params, study.modes, engine, seed),
@@ -131,7 +129,7 @@ def run_sweep(study, out_dir, engine="reference", workers=2, scheduler=None, pro
         ``<study>.png``.
     engine : {'reference', 'batch', 'fmu', 'blocks'}
         The engine of :func:`~ris_predictive_control.cosim.run.simulate` every point runs on
-        (the same results; 'batch' is the fastest; 'fmu' uses the FMI 2 controller FMU and the
+        (the same results; 'batch' is the fastest; 'fmu' uses the FMI 3 controller FMU and the
         Python controller for modes the FMU lacks, recorded per mode in ``engines``).
     workers : int
         Local worker processes (1: run in this process).

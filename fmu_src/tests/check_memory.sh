@@ -85,7 +85,7 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
     RIS_FUZZ_STEPS="${RIS_FUZZ_STEPS:-2000}" PYTHONPATH="$root" \
     "$python" -m pytest -q -p no:cacheprovider --rootdir "$root" \
         "$root/tests/fmu/test_fmu_reliability.py" "$root/tests/fmu/test_fmu_behaviour.py" \
-        "$root/tests/fmu/test_fmu_properties.py" \
+        "$root/tests/fmu/test_fmu_properties.py" "$root/tests/fmu/test_fmu_vectors.py" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps"; then
     echo "pytest subset passed (an ASan / UBSan error would have aborted it)"

@@ -1,6 +1,6 @@
 """Property-based tests (hypothesis): random call sequences and input values through both
-controller FMUs, checked after every call against an oracle - the documented rules
-(docs/fmu.md, docs/reliability.md) written in Python on top of the reference observer:
+controller FMUs, checked after every call against an oracle - the FMI life cycle of docs/fmu.md written in
+Python around the Python controller step (which specifies docs/reliability.md's rules):
 
 * the status of every call is the one the rules give: Error only for a call in the wrong state,
   a value out of range, a bad communication step or an invalid configuration; Warning exactly
@@ -8,7 +8,7 @@ controller FMUs, checked after every call against an oracle - the documented rul
 * every Error and Warning comes with a message in the right category (logStatusError,
   logStatusWarning), and an Error changes nothing;
 * the outputs are never NaN or Inf: r_hat within +/- 1e6 m, V one of the LUT voltages, and they
-  equal the oracle's bit for bit (V by the LUT-boundary rule of docs/fmu.md);
+  equal the oracle's bit for bit (V included);
 * ``valid`` is true exactly when the outputs are the prediction from the inputs as set;
 * FMU states restore everything; corrupted serialized states are rejected or harmless.
 
@@ -20,7 +20,6 @@ import copy
 import ctypes
 import math
 import os
-import struct
 import sys
 
 import numpy as np
@@ -31,10 +30,7 @@ from hypothesis import given
 from hypothesis.stateful import (RuleBasedStateMachine, initialize, precondition, rule,
                                  run_state_machine_as_test)
 
-from ris_predictive_control.controller.beamformer import phases
-from ris_predictive_control.physics.geometry import distances
-from ris_predictive_control.controller.observer import Observer
-from ris_predictive_control.controller.predictor import extrapolate
+from ris_predictive_control.controller.ris_controller import RISController
 
 OK, WARNING, ERROR = 0, 1, 3
 EPS = sys.float_info.epsilon
@@ -46,7 +42,6 @@ VR = {"mode": 1, "t_d_hat": 2, "T_M": 3, "M": 4, "N": 5, "y_time": 8, "T_A": 9, 
       "V": 100}
 DEFAULTS = {"mode": 3, "t_d_hat": 0.02, "T_M": 0.1, "horizon": 1.0, "outlier_gate": 1e4}
 STATES = ("Instantiated", "ConfigurationMode", "InitializationMode", "StepMode", "Terminated")
-R_TX = np.array([100.0, -100.0, 0.0])
 
 
 def finite(values):
@@ -54,7 +49,9 @@ def finite(values):
 
 
 class Oracle:
-    """What the FMU must do, from docs/fmu.md and docs/reliability.md (mirrors the C rules)."""
+    """What the FMU must do: the FMI life cycle of docs/fmu.md around the Python controller
+    step (:class:`RISController`, which specifies the fix screening and the fallbacks of
+    docs/reliability.md)."""
 
     def __init__(self, fmi3):
         self.fmi3 = fmi3
@@ -69,21 +66,13 @@ class Oracle:
         self.inputs_set = False
         self.configured = False
         self.dirty = True
-        self.observer = None
-        self.reset_run()
+        self.controller = None
 
     def reset_run(self):
-        if self.configured:
-            self.observer = Observer(MODES[self.params["mode"]], self.params["T_M"])
-        self.count = 0
-        self.seen = None
-        self.input_is_fix = False
-        self.held = False
-        self.fallback()
-
-    def fallback(self):
-        self.r_hat, self.T_A, self.capped, self.setting = np.zeros(3), 0.0, False, None
-        self.valid = False
+        p = self.params
+        self.controller = RISController(MODES[p["mode"]], p["T_M"], p["t_d_hat"], self.M,
+                                        self.N, horizon=p["horizon"],
+                                        outlier_gate=p["outlier_gate"])
 
     # life cycle ---------------------------------------------------------------------------
 
@@ -131,73 +120,16 @@ class Oracle:
             status = self.configure()
             if status == ERROR:
                 return ERROR
+        c, p = self.controller, self.params
+        if c.mode != MODES[p["mode"]]:     # mode set again in Initialization Mode: the FMU
+            c.mode = c.estimator.mode = c.estimator.observer.mode = MODES[p["mode"]]   # reads it
+        c.t_d_hat, c.horizon, c.outlier_gate = p["t_d_hat"], p["horizon"], p["outlier_gate"]
         if self.inputs_set:
-            status = max(status, self.screen())
-        status = max(status, self.outputs())
+            c.step(self.time, self.inputs[:3], self.inputs[3])
+        else:
+            c.step(self.time)
         self.dirty = False
-        return status
-
-    def verdict(self):
-        y, t = np.array(self.inputs[:3]), self.inputs[3]
-        p = self.params
-        if not finite(self.inputs):
-            return "not finite"
-        if not all(abs(v) <= 1e6 for v in y):
-            return "out of range"
-        if t > self.time + 1e-6 * p["T_M"] + 4.0 * EPS * abs(self.time):
-            return "future"
-        if self.count == 0:
-            return "accepted"
-        o = self.observer
-        age = t - o.t
-        if age == 0.0:
-            return "newest" if all(y == o.y) else "same time"
-        if not age > 0:
-            return "backwards"
-        if age < 1e-6 * p["T_M"]:
-            return "too close"
-        if p["outlier_gate"] > 0 and age <= p["horizon"]:
-            d = y - extrapolate(MODES[p["mode"]], o.y, o.v, o.a, age)
-            if not math.sqrt((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]) <= p["outlier_gate"]:
-                return "outlier"
-        return "accepted"
-
-    def screen(self):
-        key = struct.pack("4d", *self.inputs)
-        if key == self.seen:
-            return OK
-        self.seen = key
-        verdict = self.verdict()
-        self.input_is_fix = verdict == "newest"
-        if verdict == "newest":
-            return OK
-        if verdict != "accepted":
-            return WARNING
-        trial = copy.deepcopy(self.observer)
-        trial.update(np.array(self.inputs[:3]), self.inputs[3])
-        if not (np.isfinite(trial.v).all() and np.isfinite(trial.a).all()):
-            return WARNING
-        self.observer, self.count, self.input_is_fix = trial, self.count + 1, True
-        return OK
-
-    def outputs(self):
-        was_capped = self.capped
-        if self.count == 0:
-            self.fallback()
-            return OK
-        p, o = self.params, self.observer
-        T_A = (self.time - o.t) + p["t_d_hat"]
-        capped = not T_A <= p["horizon"]
-        T_A = p["horizon"] if capped else T_A
-        r = extrapolate(MODES[p["mode"]], o.y, o.v, o.a, T_A)
-        if not (all(abs(x) <= 1e6 for x in r) and math.isfinite(T_A)):
-            status = OK if self.held else WARNING
-            self.held, self.valid = True, False
-            return status
-        self.held = False
-        self.r_hat, self.T_A, self.capped, self.setting = r, T_A, capped, r
-        self.valid = self.input_is_fix and not capped
-        return WARNING if capped and not was_capped else OK
+        return max(status, WARNING if c.warning else OK)
 
 
 class Driver:
@@ -281,7 +213,6 @@ class Machine(RuleBasedStateMachine):
         self.fmi3 = self.d.fmi3
         self.o = Oracle(self.fmi3)
         self.saved = None
-        self.geometry = {}
         self.stats["examples"] += 1
 
     def teardown(self):
@@ -309,14 +240,6 @@ class Machine(RuleBasedStateMachine):
     def cells(self):
         return self.o.M * self.o.N
 
-    def lut_voltages(self, r):
-        cells = self.cells()
-        if cells not in self.geometry:
-            g = self.check.reference_geometry(M=self.o.M, N=self.o.N)
-            self.geometry[cells] = (g, distances(g.cells, R_TX))
-        g, tx = self.geometry[cells]
-        return phases(g, R_TX, r, tx_distances=tx)
-
     def read(self, what="read"):
         """Read every output and valid; compare with the oracle (errors where it says so)."""
         get_states = STATES if self.fmi3 else ("InitializationMode", "StepMode", "Terminated")
@@ -335,21 +258,13 @@ class Machine(RuleBasedStateMachine):
         assert np.isfinite(out).all(), what
         r_hat, v_hat, a_hat, T_A, V = out[0:3], out[3:6], out[6:9], out[9], out[10:]
         assert (np.abs(r_hat) <= 1e6).all()
-        assert valid == self.o.valid, (what, valid, self.o.valid)
-        np.testing.assert_array_equal(r_hat, self.o.r_hat, err_msg=what)
-        assert T_A == self.o.T_A, (what, T_A, self.o.T_A)
-        if self.o.count:
-            np.testing.assert_array_equal(v_hat, self.o.observer.v, err_msg=what)
-            np.testing.assert_array_equal(a_hat, self.o.observer.a, err_msg=what)
-        else:
-            assert not v_hat.any() and not a_hat.any()
-        lut = self.fmu.lut
-        if self.o.setting is None:
-            np.testing.assert_array_equal(V, np.full(cells, lut.voltage(0.0)))
-        else:
-            self.lut_voltages(self.o.setting)           # caches the geometry of this size
-            g = self.geometry[cells][0]
-            self.check.check_voltages(V[None], np.asarray(self.o.setting)[None], lut, g, R_TX)
+        c = self.o.controller
+        assert valid == c.valid, (what, valid, c.valid)
+        np.testing.assert_array_equal(r_hat, c.r_hat, err_msg=what)
+        assert T_A == c.T_A, (what, T_A, c.T_A)
+        np.testing.assert_array_equal(v_hat, c.v_hat, err_msg=what)
+        np.testing.assert_array_equal(a_hat, c.a_hat, err_msg=what)
+        np.testing.assert_array_equal(V, c.V, err_msg=what)        # bit for bit
 
     def free_state(self, handle):
         name = "fmi3FreeFMUState" if self.fmi3 else "fmi2FreeFMUstate"
@@ -445,8 +360,6 @@ class Machine(RuleBasedStateMachine):
         if ok:
             self.o.params["mode"] = mode
             self.o.dirty = True
-            if self.o.observer is not None:
-                self.o.observer.mode = MODES[mode]
 
     @rule()
     def set_valid(self):
@@ -529,7 +442,7 @@ class Machine(RuleBasedStateMachine):
             self.o.inputs, self.o.inputs_set, self.o.dirty = values, True, True
             self.read(f"step {k} ({kind})")
             self.step(self.o.time, 1e-3)
-            self.stats["capped"] += self.o.capped
+            self.stats["capped"] += self.o.controller.capped
 
     def step(self, t, h, what="doStep"):
         ok = self.allowed(("StepMode",))
