@@ -124,7 +124,7 @@ class PhaseLUT:
 
     @classmethod
     def load_curve(cls, path, bins=k.LUT_BINS):
-        """Build the table from a measured curve file with the header ``voltage_V,gamma_re,gamma_im``."""
+        """Build the table from a measured curve file (header ``voltage_V,gamma_re,gamma_im``)."""
         rows, _ = read_csv(path, CURVE_COLUMNS, "Gamma(V) curve file")
         return cls.from_curve(rows[:, 0], rows[:, 1] + 1j * rows[:, 2], bins)
 

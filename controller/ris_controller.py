@@ -178,7 +178,8 @@ class RISController:
         if self.verdict.rejected:
             detail = ""
             if self.verdict is FixVerdict.OUTLIER:
-                detail = f" ({self._screen.residual:.6g} m > outlier_gate = {self.outlier_gate:g} m)"
+                detail = (f" ({self._screen.residual:.6g} m > outlier_gate = "
+                          f"{self.outlier_gate:g} m)")
             elif self.verdict is FixVerdict.OUT_OF_RANGE:
                 detail = f" (+/- {k.MAX_COORDINATE:g} m)"
             self._warn(f"t = {t:.17g} s: fix rejected: {self.verdict.value}{detail}")

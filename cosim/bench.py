@@ -220,7 +220,8 @@ def run_benchmarks(repeat=5, quick=False):
     out = tempfile.mkdtemp(prefix="ris-bench-run-")
     try:
         start = time.perf_counter()
-        _python(["-m", "ris_predictive_control.cosim.cli", "run", "ue1", "--profile", "paper-fit", "--out", out],
+        _python(["-m", "ris_predictive_control.cosim.cli", "run", "ue1", "--profile", "paper-fit",
+                 "--out", out],
                 check=True, capture_output=True)
         results["ue1_cli_s"] = time.perf_counter() - start
     finally:

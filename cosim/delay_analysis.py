@@ -98,7 +98,8 @@ def kalman_steady_state(mode, T_M, sigma_n, opts=None):
     -------
     dict
         ``F``, ``Q``, ``K`` (filter gain, (n, 1)), ``A`` = (I - K H) F, ``P`` (a priori
-        covariance), ``density`` (of the Q rule in :mod:`~ris_predictive_control.controller.kalman`).
+        covariance), ``density`` (of the Q rule in
+        :mod:`~ris_predictive_control.controller.kalman`).
     """
     opts = opts or kalman.current_options()
     q_cv, q_ca = kalman.densities(T_M, opts)

@@ -24,7 +24,8 @@ endif()
 option(RIS_FMU_BUILD_TESTS "Build the C test harness in fmu_src/tests" ${harness_default})
 
 if(NOT EXISTS "${RIS_LUT_FILE}")
-    message(FATAL_ERROR "${RIS_LUT_FILE} not found: generate it with `python -m controller.lut` "
+    message(FATAL_ERROR "${RIS_LUT_FILE} not found: generate it with `python -m "
+                        "ris_predictive_control.controller.lut controller/data/lut_default.csv` "
                         "or set RIS_LUT_FILE")
 endif()
 

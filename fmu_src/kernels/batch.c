@@ -1,4 +1,4 @@
-/* Batch power kernel of the vectorised study engine (cosim/batch.py).
+/* Batch power kernel of the vectorised study engine (cosim/engines/batch.py).
  *
  * For each step k it sums, over the RIS cells c, a_kc g_kc where g is the reflection of the
  * setting computed for the position r_k: g = exp(j phi) (ideal reflection) or Gamma of the LUT

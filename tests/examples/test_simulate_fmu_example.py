@@ -8,8 +8,8 @@ import pytest
 from fmpy.util import read_csv
 
 from ris_predictive_control.controller.fmu import fmu_path
-from ris_predictive_control.controller.observer import observe_run
-from ris_predictive_control.controller.predictor import extrapolate, latest_fix, look_ahead
+from ris_predictive_control.controller.predictor import latest_fix
+from ris_predictive_control.controller.ris_controller import RISController
 
 EXAMPLE = Path(__file__).parents[2] / "examples" / "simulate_fmu_from_csv.py"
 
@@ -38,10 +38,10 @@ def test_example_matches_the_reference_with_its_documented_timing(example, mode)
     t = result["time"]
     assert len(t) == 1501 and t[-1] == pytest.approx(1.5)
     fix_t, fix_y = fixes_of(example.FIXES)
-    v, a = observe_run(mode, fix_y, fix_t, 0.1)
     # row j is the prediction for t_j from the fixes applied up to t_{j-1} (see the example)
     idx = latest_fix(fix_t, np.concatenate([[t[0]], t[:-1]]))
-    expected = extrapolate(mode, fix_y[idx], v[idx], a[idx], look_ahead(t, fix_t[idx], 0.02))
+    c = RISController(mode)
+    expected = np.array([c.step(tj, fix_y[i], fix_t[i]).r_hat for tj, i in zip(t, idx)])
     got = np.column_stack([result[f"r_hat[{i}]"] for i in (1, 2, 3)])
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
 
