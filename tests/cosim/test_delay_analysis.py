@@ -1,7 +1,6 @@
 """The predictors as filters (cosim.delay_analysis): noise gains against closed forms, exactness
 on polynomials, the steady-state Kalman filter against filterpy's time-varying one."""
 
-import argparse
 
 import control
 import numpy as np
@@ -93,16 +92,12 @@ def test_pade_approximates_the_delay():
 
 
 def test_analysis_files_and_cli(tmp_path, capsys):
-    from ris_predictive_control.cosim.cli_studies import add_commands
-    parser = argparse.ArgumentParser(prog="ris-cosim")
-    add_commands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["delay-analysis", "--out", str(tmp_path), "--sigma-n", "0.5"])
-    args.func(args)
+    from ris_predictive_control.cosim.cli import main
+    assert main(["delay-analysis", "--out", str(tmp_path), "--sigma-n", "0.5"]) == 0
     for name in ("frequency_response.png", "noise_gain.png", "delay_analysis.csv",
                  "delay_analysis.md", "delay_analysis.json"):
         assert (tmp_path / name).exists()
     table = capsys.readouterr().out
     assert "| ops | 20 | 1.2166 | 1.2166 |" in table and "kf-ca (sigma_n 0.5 m)" in table
-    with pytest.raises(ValueError, match="--tm"):
-        args = parser.parse_args(["delay-analysis", "--out", str(tmp_path), "--tm", "0"])
-        args.func(args)
+    assert main(["delay-analysis", "--out", str(tmp_path), "--tm", "0"]) == 2
+    assert "--tm must be a finite number > 0 s" in capsys.readouterr().err

@@ -1,11 +1,11 @@
 """Studies and sweeps (cosim/sweep): study files, determinism, resume, workers, Dask, report."""
 
-import argparse
 import json
 
 import numpy as np
 import pytest
 
+from ris_predictive_control.cosim.cli import main
 from ris_predictive_control.cosim.sweep.execute import run_sweep
 from ris_predictive_control.cosim.sweep.store import read_records
 from ris_predictive_control.cosim.sweep.study import (available_studies, load_study, point_seed,
@@ -179,26 +179,20 @@ def test_fmu_engine_runs_the_paper_modes_through_the_fmu(tmp_path):
             assert rec["losses_db"][m][w] == pytest.approx(value, abs=1e-9)
 
 
-def cli(argv):
-    from ris_predictive_control.cosim.cli_studies import add_commands
-    parser = argparse.ArgumentParser(prog="ris-cosim")
-    add_commands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
 def test_cli_sweep_and_report(tmp_path, capsys):
     study_file = tmp_path / "tiny.json"
     study_file.write_text(json.dumps({**TINY, "axes": {"sigma_n": [0.1, 0.5]}}))
-    cli(["sweep", str(study_file), "--out", str(tmp_path / "out"), "--workers", "1",
-         "--no-progress"])
+    assert main(["sweep", str(study_file), "--out", str(tmp_path / "out"), "--workers", "1",
+                 "--no-progress"]) == 0
     printed = capsys.readouterr().out
     assert "2 points (2 run, 0 reused)" in printed and "results.csv" in printed
-    with pytest.raises(ValueError, match="unknown study"):
-        cli(["sweep", "nosuchstudy"])
-    with pytest.raises(ValueError, match="unknown study"):
-        cli(["report", "--studies", "noise,nosuchstudy", "--out", str(tmp_path / "r")])
-    cli(["sweep", "list"])
+    for argv in (["sweep", "nosuchstudy"],
+                 ["report", "--studies", "noise,nosuchstudy", "--out", str(tmp_path / "r")]):
+        assert main(argv) == 2
+        assert "unknown study" in capsys.readouterr().err
+    assert main(["sweep", str(study_file), "--workers", "0"]) == 2
+    assert "--workers must be an integer >= 1" in capsys.readouterr().err
+    assert main(["sweep", "list"]) == 0
     assert "gauss-markov" in capsys.readouterr().out
 
 
