@@ -1,6 +1,7 @@
-"""fmpy co-simulation master: the controller FMU in the closed loop with the plant blocks.
+"""The ``fmu`` engine: an fmpy co-simulation master with the controller FMU in the block loop of
+:mod:`~ris_predictive_control.cosim.engines.blocks`.
 
-One pass per realisation steps, at every control period T and in this order:
+One pass per realization steps, at every control period T and in this order:
 
 1. the plant source blocks (UE motion, localizer): the true position p[k] and the held fix;
 2. every controller FMU instance (one per mode, side by side): set ``y``, ``y_time`` -> read
@@ -9,10 +10,10 @@ One pass per realisation steps, at every control period T and in this order:
 
 That is the reference loop's order, so the same fixes give the same powers. A mode the FMU does
 not offer (a Kalman reference predictor) runs in the Python controller in the same loop, and
-the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix, get r_hat and V in one call, doStep),
-made through the FMU's C functions with arguments built once per instance: fmpy's wrappers
-convert and check every argument on every call, which cost several times the controller's own
-work at 30 x 30. Inputs keep their values between steps (FMI 2 and 3), so a fix is set only when
+the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix,
+get r_hat and V in one call, doStep), made through the FMU's C functions with arguments built
+once per instance: fmpy's wrappers convert and check every argument on every call, which cost
+several times the controller's own work at 30 x 30. Inputs keep their values between steps (FMI 2 and 3), so a fix is set only when
 it changed.
 """
 
