@@ -23,7 +23,7 @@ import copy
 import enum
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -70,7 +70,7 @@ class FixScreen:
 
     seen: bytes = None
     input_is_fix: bool = False
-    residual: float = field(default=0.0)
+    residual: float = 0.0
 
 
 def _screen(estimator, rules, y, y_time, time):

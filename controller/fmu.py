@@ -2,10 +2,9 @@
 
 ``pip install .`` builds ``RISController_fmi2.fmu`` and ``RISController_fmi3.fmu`` with CMake and
 installs them into the ``fmu/`` folder of the installed ``ris_predictive_control.controller``
-package. A development build
-(``cmake -S . -B build && cmake --build build``) leaves them in ``build/fmu_src``; point the
-environment variable ``RIS_FMU_DIR`` there to use them. The interface and the timing contract
-are described in ``docs/fmu.md``.
+package. A development build (``cmake -S . -B build && cmake --build build``) leaves them in
+``build/fmu_src``; point the environment variable ``RIS_FMU_DIR`` there to use them. The interface
+and the timing contract are described in ``docs/fmu.md``.
 """
 
 import os

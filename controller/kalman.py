@@ -38,8 +38,8 @@ sigma_n = 0.1-20 m. Measurement noise R = max(sigma_n, r_floor)^2 I3 (r_floor = 
 noiseless localizer is treated as a 1 mm one, which keeps S invertible and costs nothing
 measurable). The first fix initialises x = [y[0], 0, 0] with P = diag(R, v_prior^2 I3,
 a_prior^2 I3) (10 m/s, 3 m/s^2): before the second fix every mode holds y[0], like the paper's
-observers (docs/physics.md section 5), and the prior damps the noisy two- and three-point estimates of the
-first fixes.
+observers (docs/physics.md section 5), and the prior damps the noisy two- and three-point
+estimates of the first fixes.
 
 :class:`KalmanOptions` holds every default; :func:`options` overrides them for a block of code (a
 study's ``kalman.*`` parameters use it).

@@ -35,7 +35,8 @@ def realization_losses(power_dbm, windows):
 
 
 def losses_db(power_dbm, windows):
-    """Loss of each scheme: the window mean, averaged over realizations -> {scheme: {window: dB}}."""
+    """Loss of each scheme, the window mean averaged over realizations: {scheme: {window: dB}}
+    ('ideal' left out)."""
     ideal = power_dbm["ideal"]
     return {m: {w: float(np.mean((ideal - p)[:, s])) for w, s in windows.items()}
             for m, p in power_dbm.items() if m != "ideal"}

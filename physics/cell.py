@@ -1,4 +1,5 @@
-"""RIS cell model Gamma(V): SMV1705 varactor + patch array + grounded slab (docs/physics.md section 2).
+"""RIS cell model Gamma(V): SMV1705 varactor + patch array + grounded slab (docs/physics.md,
+section 2).
 
 The paper's parallel R_s || L_s || C topology shorts the cell; the varactor's real topology, a
 series R_s - L_s - C(V) branch with the package capacitance C_p in parallel, is used instead.

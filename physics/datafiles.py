@@ -16,7 +16,7 @@ COMMENT = "#"
 
 
 def read_text(path, what="file"):
-    """The text of ``path``; a ValueError "cannot read <what> <path>: <why>" if it cannot be read."""
+    """The text of ``path``; ValueError "cannot read <what> <path>: <why>" if it cannot be read."""
     path = Path(path)
     try:
         return path.read_text(encoding="utf-8-sig")

@@ -14,7 +14,8 @@ from .blocks import Block
 
 def delay_steps(t_d, T):
     """d = round(t_d / T) >= 0 for a delay ``t_d`` s and step ``T`` s."""
-    return int(round(check_positive("t_d", t_d, "s", allow_zero=True) / check_positive("T", T, "s")))
+    t_d = check_positive("t_d", t_d, "s", allow_zero=True)
+    return int(round(t_d / check_positive("T", T, "s")))
 
 
 def delayed_index(n_steps, d):

@@ -4,8 +4,9 @@ FMU co-simulation): plant blocks from :mod:`ris_predictive_control.plant` and co
 Per step the blocks run in this order: UE motion -> localizer (sample and hold) -> per scheme
 controller -> delay line -> backscatter at the true UE (docs/physics.md sections 5-8). The
 controller of a scheme is the Python controller step (:class:`ReferenceController` around
-:class:`~ris_predictive_control.controller.ris_controller.RISController`), the controller FMU (the ``fmu`` engine) or the ``ideal``
-benchmark (:class:`IdealController`: the true position, no delay).
+:class:`~ris_predictive_control.controller.ris_controller.RISController`), the controller FMU (the
+``fmu`` engine) or the ``ideal`` benchmark (:class:`IdealController`: the true position, no
+delay).
 """
 
 import numpy as np

@@ -13,8 +13,8 @@ not offer (a Kalman reference predictor) runs in the Python controller in the sa
 the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix,
 get r_hat and V in one call, doStep), made through the FMU's C functions with arguments built
 once per instance: fmpy's wrappers convert and check every argument on every call, which cost
-several times the controller's own work at 30 x 30. Inputs keep their values between steps (FMI 2 and 3), so a fix is set only when
-it changed.
+several times the controller's own work at 30 x 30. Inputs keep their values between steps
+(FMI 2 and 3), so a fix is set only when it changed.
 """
 
 import shutil

@@ -82,7 +82,8 @@ class Study:
     plot : dict
         How to draw the figure (see ``docs/studies.md``).
     paper : list of dict
-        The paper's values to compare with (used by :mod:`~ris_predictive_control.cosim.results_report`).
+        The paper's values to compare with (used by
+        :mod:`~ris_predictive_control.cosim.results_report`).
     notes : str
     path : Path
     data : dict
@@ -203,8 +204,9 @@ def resolve_point(study, params):
     """(scenario name, load_scenario keyword arguments, Kalman options) of one grid point.
 
     Parameter names: ``scenario``, ``profile``; ``kalman.<option>`` (see
-    :class:`~ris_predictive_control.controller.kalman.KalmanOptions`); ``trajectory.<key>``; names used as ``$name`` in
-    the study's ``trajectory``; everything else is a :class:`~ris_predictive_control.cosim.scenarios.RunConfig` field.
+    :class:`~ris_predictive_control.controller.kalman.KalmanOptions`); ``trajectory.<key>``;
+    names used as ``$name`` in the study's ``trajectory``; everything else is a
+    :class:`~ris_predictive_control.cosim.scenarios.RunConfig` field.
     """
     used = set()
     trajectory = _substitute(study.trajectory, params, used)

@@ -1,7 +1,7 @@
 #ifndef OBSERVER_H
 #define OBSERVER_H
 
-/* Kinematic observers: velocity and acceleration from the last fixes (docs/physics.md section 5). */
+/* Kinematic observers: velocity and acceleration from the last fixes (docs/physics.md 5). */
 
 #include <stdbool.h>
 #include <stddef.h>

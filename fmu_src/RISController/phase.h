@@ -25,9 +25,9 @@
 #define RIS_INV_TWO_PI 0.15915494309189535
 #define RIS_QUOTIENT_BIAS 9.313225746154785e-10
 
-/* fmod(x, TWO_PI) for 0 <= x < 2^24 (MOD_LIMIT), bit-identical to the C library's fmod and numpy's mod,
- * but vectorisable. The quotient estimate n = floor(x / 2pi + 2^-30) is never too small (the
- * product's rounding error is far below the bias) and at most one too large. The remainder
+/* fmod(x, TWO_PI) for 0 <= x < 2^24 (MOD_LIMIT), bit-identical to the C library's fmod and
+ * numpy's mod, but vectorisable. The quotient estimate n = floor(x / 2pi + 2^-30) is never too
+ * small (the product's rounding error is far below the bias) and at most one too large. The remainder
  * x - n 2pi is then a multiple of ulp(2pi) in (-2pi, 2pi), hence representable, and fma()
  * delivers it with one rounding, i.e. exactly; adding 2pi to a negative remainder is exact too. */
 static inline __attribute__((always_inline)) double risModTwoPi(double x) {

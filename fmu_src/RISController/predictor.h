@@ -1,7 +1,7 @@
 #ifndef PREDICTOR_H
 #define PREDICTOR_H
 
-/* Kinematic predictors: extrapolate the newest fix over the look-ahead T_A (docs/physics.md section 5). */
+/* Kinematic predictors: extrapolate the newest fix over the look-ahead T_A (docs/physics.md 5). */
 
 #include <stdbool.h>
 

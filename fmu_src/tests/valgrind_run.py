@@ -3,12 +3,12 @@
     python valgrind_run.py RISController_fmi2.fmu RISController_fmi3.fmu
     python valgrind_run.py --report valgrind.xml
 
-The first form drives each FMU like the fmu engine, cosim/engines/fmu.py (set the fix, read
-r_hat, T_A, V and valid, doStep), with bad inputs among the fixes, a wrong doStep, and an FMU
-state round trip. The second reads valgrind's XML report and exits 1 if an error or a leak
-comes from the FMU: its first stack frame outside libc, valgrind's preload and the host's
-call-back machinery (libffi, ctypes, libpython and the anonymous callback trampolines: the FMI 2 memory callbacks run through them)
-is in RISController.so. Records of the Python host itself are counted and ignored.
+The first form drives each FMU like the fmu engine, cosim/engines/fmu.py (set the fix, read r_hat,
+T_A, V and valid, doStep), with bad inputs among the fixes, a wrong doStep, and an FMU state round
+trip. The second reads valgrind's XML report and exits 1 if an error or a leak comes from the FMU:
+its first stack frame outside libc, valgrind's preload and the host's call-back machinery (libffi,
+ctypes, libpython and the anonymous callback trampolines: the FMI 2 memory callbacks run through
+them) is in RISController.so. Records of the Python host itself are counted and ignored.
 """
 
 import math

@@ -6,8 +6,9 @@ from filterpy.kalman import IMMEstimator
 from scipy.linalg import expm
 
 from ris_predictive_control.controller import kalman
-from ris_predictive_control.controller.kalman import (KALMAN_MODES, KalmanOptions, KalmanPredictor, predict_run,
-                               process_noise, transition)
+from ris_predictive_control.controller.kalman import (KALMAN_MODES, KalmanOptions,
+                                                      KalmanPredictor, predict_run,
+                                                      process_noise, transition)
 
 T, T_M, T_D_HAT = 1e-3, 0.1, 0.02
 

@@ -1,5 +1,5 @@
-"""The reference closed loop reproduces the published UE1 numbers (docs/physics.md section 9) and both engines
-(vectorised and block-by-block) agree."""
+"""The reference closed loop reproduces the published UE1 numbers (docs/physics.md section 9),
+and the vectorised and block-by-block engines agree."""
 
 import numpy as np
 import pytest
@@ -17,7 +17,8 @@ def test_paper_fit_naive_loss(t_d, published):
 
 
 def test_as_printed_naive_losses_are_small():
-    """docs/physics.md section 9: as printed, naive loses only 0.17 / 0.28 / 0.52 dB (coherent, ideal)."""
+    """docs/physics.md section 9: as printed, naive loses only 0.17 / 0.28 / 0.52 dB (coherent
+    power, ideal reflection, 1.5 s)."""
     losses = [simulate(load_scenario("ue1", reflection="ideal", t_d=t_d, duration=1.5),
                        ["naive"]).losses_db["naive"]["whole"] for t_d in (0.0, 0.02, 0.05)]
     np.testing.assert_allclose(losses, [0.17, 0.28, 0.52], atol=0.01)

@@ -1,8 +1,8 @@
 """Shared helpers for the controller FMU tests: find, extract and drive the FMUs, and the Python
 reference they are compared with.
 
-The FMUs come from ``ris_predictive_control.controller.fmu.fmu_path`` (``RIS_FMU_DIR`` or the installed package); the
-tests are skipped with the reason when they have not been built.
+The FMUs come from ``ris_predictive_control.controller.fmu.fmu_path`` (``RIS_FMU_DIR`` or the
+installed package); the tests are skipped with the reason when they have not been built.
 """
 
 import os

@@ -1,6 +1,7 @@
 """Property-based tests (hypothesis): random call sequences and input values through both
-controller FMUs, checked after every call against an oracle - the FMI life cycle of docs/fmu.md written in
-Python around the Python controller step (which specifies docs/reliability.md's rules):
+controller FMUs, checked after every call against an oracle - the FMI life cycle of docs/fmu.md
+written in Python around the Python controller step (which specifies docs/reliability.md's
+rules):
 
 * the status of every call is the one the rules give: Error only for a call in the wrong state,
   a value out of range, a bad communication step or an invalid configuration; Warning exactly

@@ -1,4 +1,5 @@
-"""Plant blocks: ports and systems, localizer, delay line, backscatter (docs/physics.md sections 5-7)."""
+"""Plant blocks: ports and systems, localizer, delay line, backscatter (docs/physics.md,
+sections 5-7)."""
 
 import numpy as np
 import pytest
