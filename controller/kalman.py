@@ -9,9 +9,13 @@ T_A = (t_k - t_q) + t_hat_d (eq. ta):
 T_A capped at ``horizon`` like OPS / OPA (:func:`controller.predictor.cap_look_ahead`).
 
 State (9,): x = [p (3), v (3), a (3)] in m, m/s, m/s^2; F(h) = kron(F1(h), I3), H = [I3 0 0].
-The filters are filterpy ``KalmanFilter`` objects whose F, H and Q are built here (filterpy
-2.0.0's ``kinematic_kf`` builds a wrong H for dim 3); each filter step uses the actual interval
-h = t_q - t_{q-1} between the fixes' time stamps.
+The filters are filterpy ``KalmanFilter`` objects whose F, H and Q are built in
+:mod:`~ris_predictive_control.controller.kalman_filter` (filterpy 2.0.0's ``kinematic_kf`` builds
+a wrong H for dim 3), updated in the Joseph form and symmetrised after every step; each filter
+step uses the actual interval h = t_q - t_{q-1} between the fixes' time stamps. The IMM is in
+:mod:`~ris_predictive_control.controller.imm`, the bank in
+:mod:`~ris_predictive_control.controller.adaptive`. The FMU runs the same models in C
+(``kalman.c``, ``kalman_filter.c``, ``imm.c``, ``adaptive.c`` of ``fmu_src/RISController``).
 
 Modes (:data:`KALMAN_MODES`):
 
@@ -51,14 +55,16 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import IMMEstimator, KalmanFilter
 
+from ..physics import constants as k
 from ..physics.checks import check_choice, check_positive
 from ..physics.constants import HORIZON
+from .adaptive import FilterBank, prior_weights
+from .imm import IMM
+from .kalman_filter import DIM, MotionFilter, extrapolation, mixture_std
 from .predictor import Predictor, fixes_in_use
 
 KALMAN_MODES = ("kf-cv", "kf-ca", "imm", "adaptive")
-DIM = 9
 
 
 @dataclass(frozen=True)
@@ -89,18 +95,18 @@ class KalmanOptions:
         and the share of it that goes to kf-cv; the ladder's filters share the rest equally.
     """
 
-    q_scale: float = 1.0
-    a_ref: float = 6.0
-    j_ref: float = 20.0
-    v_prior: float = 10.0
-    a_prior: float = 3.0
-    r_floor: float = 1e-3
-    imm_stay: float = 0.95
-    cv_ladder: tuple = (0.2, 0.6, 2.0, 6.0, 20.0)
-    ca_ladder: tuple = (2.0, 6.0, 20.0, 60.0, 200.0)
-    forget: float = 0.9
-    anchor: float = 0.8
-    anchor_cv: float = 0.85
+    q_scale: float = k.Q_SCALE
+    a_ref: float = k.A_REF
+    j_ref: float = k.J_REF
+    v_prior: float = k.V_PRIOR
+    a_prior: float = k.A_PRIOR
+    r_floor: float = k.R_FLOOR
+    imm_stay: float = k.IMM_STAY
+    cv_ladder: tuple = k.CV_LADDER
+    ca_ladder: tuple = k.CA_LADDER
+    forget: float = k.FORGET
+    anchor: float = k.ANCHOR
+    anchor_cv: float = k.ANCHOR_CV
 
     def __post_init__(self):
         for name in ("q_scale", "a_ref", "j_ref", "v_prior", "a_prior"):
@@ -147,31 +153,6 @@ def options(**overrides):
         _current.reset(token)
 
 
-# --- model matrices --------------------------------------------------------------------------
-
-def transition(h, model="ca"):
-    """F (9, 9) over an interval ``h`` s: CA, or CV with the acceleration state reset to 0."""
-    f1 = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
-    if model == "cv":
-        f1 = np.array([[1.0, h, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
-    return np.kron(f1, np.eye(3))
-
-
-def process_noise(h, density, model="ca"):
-    """Q (9, 9) over ``h`` s: white-noise jerk (CA, density m^2/s^5) or white-noise
-    acceleration (CV, density m^2/s^3), the exact integrals over the interval."""
-    if model == "cv":
-        q1 = np.array([[h ** 3 / 3, h ** 2 / 2, 0.0], [h ** 2 / 2, h, 0.0], [0.0, 0.0, 0.0]])
-    else:
-        q1 = np.array([[h ** 5 / 20, h ** 4 / 8, h ** 3 / 6],
-                       [h ** 4 / 8, h ** 3 / 3, h ** 2 / 2],
-                       [h ** 3 / 6, h ** 2 / 2, h]])
-    return density * np.kron(q1, np.eye(3))
-
-
-MEASUREMENT = np.hstack([np.eye(3), np.zeros((3, 6))])
-
-
 def densities(T_M, opts):
     """(q_cv m^2/s^3, q_ca m^2/s^5): the default process-noise densities of the Q rule."""
     return (opts.q_scale * opts.a_ref ** 2 * T_M, opts.q_scale * opts.j_ref ** 2 * T_M)
@@ -191,25 +172,25 @@ def extrapolate_state(x, T_A):
     return x[..., 0:3] + x[..., 3:6] * ta + 0.5 * x[..., 6:9] * ta * ta
 
 
-class _Filter:
-    """One filterpy KalmanFilter of model 'cv' or 'ca' with density ``density``."""
+def bank_filters(mode, T_M, sigma_n, opts):
+    """The filters of a mode, in the FMU's order: kf-cv / kf-ca one, imm (CV, CA), adaptive
+    (CV, CA, then the CV ladder and the CA ladder without the default levels)."""
+    r_var = measurement_variance(sigma_n, opts)
+    q_cv, q_ca = densities(T_M, opts)
 
-    def __init__(self, model, density, r_var, opts):
-        self.model, self.density = model, density
-        kf = KalmanFilter(dim_x=DIM, dim_z=3)
-        kf.H = MEASUREMENT.copy()
-        kf.R = r_var * np.eye(3)
-        self.kf = kf
-        self.a_var = opts.a_prior ** 2 if model == "ca" else 0.0
-        self.v_var = opts.v_prior ** 2
+    def make(model, density):
+        return MotionFilter(model, density, r_var, opts.v_prior, opts.a_prior)
 
-    def start(self, y):
-        self.kf.x = np.concatenate([y, np.zeros(6)])[:, None]
-        self.kf.P = np.diag(np.repeat([self.kf.R[0, 0], self.v_var, self.a_var], 3))
-
-    def set_interval(self, h):
-        self.kf.F = transition(h, self.model)
-        self.kf.Q = process_noise(h, self.density, self.model)
+    if mode == "kf-cv":
+        return [make("cv", q_cv)]
+    if mode == "kf-ca":
+        return [make("ca", q_ca)]
+    defaults = [make("cv", q_cv), make("ca", q_ca)]
+    if mode == "imm":
+        return defaults
+    return (defaults + [make("cv", opts.q_scale * a * a * T_M) for a in opts.cv_ladder
+                        if a != opts.a_ref]
+            + [make("ca", opts.q_scale * j * j * T_M) for j in opts.ca_ladder if j != opts.j_ref])
 
 
 class KalmanPredictor(Predictor):
@@ -238,8 +219,8 @@ class KalmanPredictor(Predictor):
         Its velocity (m/s) and acceleration (m/s^2).
     T_A : float
         Look-ahead of the last :meth:`predict`, s.
-    r_hat : ndarray (3,)
-        Last prediction, m.
+    r_hat, r_hat_std : ndarray (3,)
+        Last prediction and its standard deviation per axis (:meth:`std_after`), m.
     q : int
         Index of the newest fix (-1 before the first).
     weights : ndarray
@@ -252,27 +233,10 @@ class KalmanPredictor(Predictor):
         self.t_d_hat = float(t_d_hat)
         self.horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
         self.opts = opts if opts is not None else current_options()
-        r_var = measurement_variance(sigma_n, self.opts)
-        q_cv, q_ca = densities(self.T_M, self.opts)
-        if mode == "kf-cv":
-            self._filters = [_Filter("cv", q_cv, r_var, self.opts)]
-        elif mode == "kf-ca":
-            self._filters = [_Filter("ca", q_ca, r_var, self.opts)]
-        elif mode == "imm":
-            self._filters = [_Filter("cv", q_cv, r_var, self.opts), _Filter("ca", q_ca, r_var, self.opts)]
-        else:
-            o = self.opts
-            self._filters = ([_Filter("cv", q_cv, r_var, o), _Filter("ca", q_ca, r_var, o)]
-                             + [_Filter("cv", o.q_scale * a * a * self.T_M, r_var, o)
-                                for a in o.cv_ladder if a != o.a_ref]
-                             + [_Filter("ca", o.q_scale * j * j * self.T_M, r_var, o)
-                                for j in o.ca_ladder if j != o.j_ref])
-        self._imm = None
-        self._score = np.zeros(len(self._filters))
-        self._prior = np.zeros(len(self._filters))
-        if mode == "adaptive":
-            self._prior = np.log(np.maximum(self._prior_weights(), 1e-300))
-        self.weights = np.exp(self._prior) / np.exp(self._prior).sum()
+        self._filters = bank_filters(mode, self.T_M, sigma_n, self.opts)
+        self._mixer = None
+        self.weights = (np.full(2, 0.5) if mode == "imm"
+                        else FilterBank(self._filters, self._prior()).weights)
         self.q = -1
         self.t = None
         self.y = None
@@ -280,12 +244,12 @@ class KalmanPredictor(Predictor):
         self.x = np.zeros(DIM)
         self.T_A = 0.0
         self.r_hat = np.zeros(3)
+        self.r_hat_std = np.zeros(3)
 
-    def _prior_weights(self):
-        n, a, c = len(self._filters), self.opts.anchor, self.opts.anchor_cv
-        if n == 2:
-            return np.array([c, 1 - c])
-        return np.array([a * c, a * (1 - c)] + [(1 - a) / (n - 2)] * (n - 2))
+    def _prior(self):
+        if self.mode != "adaptive":
+            return None
+        return prior_weights(len(self._filters), self.opts.anchor, self.opts.anchor_cv)
 
     @property
     def v(self):
@@ -306,44 +270,16 @@ class KalmanPredictor(Predictor):
         if self.q < 0:
             for f in self._filters:
                 f.start(y)
-            if self.mode == "imm":
-                stay = self.opts.imm_stay
-                self._imm = IMMEstimator([f.kf for f in self._filters], [0.5, 0.5],
-                                         np.array([[stay, 1 - stay], [1 - stay, stay]]))
+            self._mixer = (IMM(self._filters, self.opts.imm_stay) if self.mode == "imm"
+                           else FilterBank(self._filters, self._prior(), self.opts.forget))
+            self.x = self._filters[0].x.copy()        # every filter holds [y[0], 0, 0]
         else:
-            h = t_q - self.t
-            for f in self._filters:
-                f.set_interval(h)
-            if self._imm is not None:
-                self._imm.predict()
-                self._imm.update(y[:, None])
-                self.weights = self._imm.mu.copy()
-            else:
-                for f in self._filters:
-                    f.kf.predict()
-                    f.kf.update(y[:, None])
-                if len(self._filters) > 1:
-                    self._reweight()
+            self._mixer.step(y, t_q - self.t)
+            self.weights = self._mixer.weights
+            self.x = self._mixer.x
         self.q += 1
         self.t, self.y = t_q, y
-        self.x = self._state()
         return self.x
-
-    def _reweight(self):
-        """Weights ~ prior x exp(sum_i forget^i log-likelihood of the fix i fixes ago)."""
-        logl = np.array([f.kf.log_likelihood for f in self._filters])
-        self._score = self.opts.forget * self._score + logl
-        total = self._score + self._prior
-        w = np.exp(total - total.max())
-        self.weights = w / w.sum()
-
-    def _state(self):
-        if self.q == 0:                          # every filter holds [y[0], 0, 0]
-            return self._filters[0].kf.x[:, 0].copy()
-        if self._imm is not None:
-            return self._imm.x[:, 0].copy()
-        xs = np.array([f.kf.x[:, 0] for f in self._filters])
-        return self.weights @ xs
 
     @property
     def newest(self):
@@ -354,9 +290,15 @@ class KalmanPredictor(Predictor):
         """Position predicted ``dt`` s after the newest fix (no cap), m, shape (3,)."""
         return extrapolate_state(self.x, dt)
 
+    def std_after(self, dt):
+        """Standard deviation per axis of the position predicted ``dt`` s after the newest fix,
+        m: the filters' covariance propagated over dt plus the process noise over dt, mixed with
+        the weights (docs/fmu.md, ``r_hat_std``)."""
+        return mixture_std(self._filters, self.weights, extrapolation(dt) @ self.x, dt)
+
     def estimates_finite(self):
-        """True when the state estimate is finite."""
-        return bool(np.all(np.isfinite(self.x)))
+        """True when the state estimate and every covariance are finite."""
+        return bool(np.all(np.isfinite(self.x)) and all(f.is_finite() for f in self._filters))
 
 
 def filter_fixes(mode, fix_y, fix_t, T_M, sigma_n, opts=None):

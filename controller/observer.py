@@ -21,7 +21,8 @@ from ..physics.checks import check_choice, check_positive
 from ..physics.constants import REGULAR_TOLERANCE
 
 MODES = ("naive", "ops", "opa")
-MODE_NUMBERS = {"naive": 1, "ops": 2, "opa": 3}     # the FMU's `Mode` enumeration (observer.h)
+MODE_NUMBERS = {"naive": 1, "ops": 2, "opa": 3,   # the FMU's `Mode` enumeration (observer.h)
+                "kf-cv": 4, "kf-ca": 5, "imm": 6, "adaptive": 7}
 
 
 def _regular(h, T_M):
@@ -80,6 +81,11 @@ class Observer:
     def t(self):
         """Time stamp of the newest fix, s."""
         return self._t[0]
+
+    @property
+    def history_times(self):
+        """Time stamps of the fixes the estimates use (at most three), newest first, s."""
+        return tuple(self._t)
 
     def update(self, y, t):
         """Take a new fix ``y`` (3,) m with time stamp ``t`` s; returns (v, a)."""

@@ -6,10 +6,12 @@ the estimated control delay. It is capped at ``horizon`` (default :data:`HORIZON
 dropout the prediction stops moving, as in the FMU (docs/reliability.md).
 """
 
+import math
+
 import numpy as np
 
 from ..physics.checks import check_choice, check_positive
-from ..physics.constants import HORIZON
+from ..physics.constants import HORIZON, V_PRIOR
 from .observer import MODES, Observer, observe_run
 
 
@@ -53,8 +55,9 @@ class Predictor:
     """What the step-by-step predictors share: the look-ahead of eq. (ta) from the newest fix,
     capped at ``horizon``, and the extrapolation over it.
 
-    Subclasses set ``t_d_hat``, ``horizon``, ``T_A``, ``capped``, ``r_hat`` and provide ``q``,
-    ``newest``, ``update``, ``position_after`` and ``estimates_finite``.
+    Subclasses set ``t_d_hat``, ``horizon``, ``T_A``, ``capped``, ``r_hat``, ``r_hat_std`` and
+    provide ``q``, ``newest``, ``update``, ``position_after``, ``std_after`` and
+    ``estimates_finite``.
     """
 
     def predict(self, t_k):
@@ -65,6 +68,7 @@ class Predictor:
         self.capped = not T_A <= self.horizon            # as cap_look_ahead
         self.T_A = self.horizon if self.capped else T_A
         self.r_hat = self.position_after(self.T_A)
+        self.r_hat_std = self.std_after(self.T_A)
         return self.r_hat
 
 
@@ -80,6 +84,10 @@ class ObserverPredictor(Predictor):
         Estimated control delay, s.
     horizon : float
         Largest look-ahead, s (:data:`HORIZON`).
+    sigma_n : float
+        Localizer noise standard deviation, m (for ``r_hat_std`` only).
+    v_prior : float
+        naive: the speed standard deviation per axis its ``r_hat_std`` assumes, m/s.
 
     Attributes
     ----------
@@ -89,18 +97,21 @@ class ObserverPredictor(Predictor):
         Look-ahead of the last :meth:`predict`, s.
     capped : bool
         The last look-ahead was capped at ``horizon``.
-    r_hat : ndarray (3,)
-        Last prediction, m.
+    r_hat, r_hat_std : ndarray (3,)
+        Last prediction and its standard deviation per axis (:meth:`std_after`), m.
     """
 
-    def __init__(self, mode, T_M, t_d_hat, horizon=HORIZON):
+    def __init__(self, mode, T_M, t_d_hat, horizon=HORIZON, sigma_n=0.0, v_prior=V_PRIOR):
         self.observer = Observer(mode, T_M)
         self.mode = self.observer.mode
         self.t_d_hat = float(t_d_hat)
         self.horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
+        self.sigma_n = check_positive("sigma_n", sigma_n, "m", allow_zero=True)
+        self.v_prior = check_positive("v_prior", v_prior, "m/s", allow_zero=True)
         self.T_A = 0.0
         self.capped = False
         self.r_hat = np.zeros(3)
+        self.r_hat_std = np.zeros(3)
 
     @property
     def v(self):
@@ -129,6 +140,30 @@ class ObserverPredictor(Predictor):
     def position_after(self, dt):
         """Position extrapolated ``dt`` s after the newest fix (no cap), m, shape (3,)."""
         return extrapolate(self.mode, self.observer.y, self.v, self.a, dt)
+
+    def noise_gain(self, dt):
+        """sqrt(sum_j c_j^2) for the prediction ``dt`` s after the newest fix, r = sum_j c_j y_j:
+        the factor by which the prediction multiplies the fixes' independent noise. The weights
+        c_j are the prediction from unit fixes (fix j = 1 on axis j, 0 elsewhere) at the same
+        time stamps, so they follow the observer's formulas, regular or irregular."""
+        unit = Observer(self.mode, self.observer.T_M)
+        times = self.observer.history_times
+        for j in reversed(range(len(times))):
+            unit.update(np.eye(3)[j], times[j])
+        with np.errstate(over="ignore", invalid="ignore"):
+            c = extrapolate(self.mode, unit.y, unit.v, unit.a, dt)
+            return math.sqrt((c[0] * c[0] + c[1] * c[1]) + c[2] * c[2])
+
+    def std_after(self, dt):
+        """Standard deviation per axis of the prediction ``dt`` s after the newest fix, m.
+
+        OPS / OPA: ``sigma_n`` times :meth:`noise_gain` (the noise part only: the observers have
+        no motion model). naive: sqrt(sigma_n^2 + (v_prior dt)^2), the noise of the held fix and
+        the motion it ignores, a speed of standard deviation ``v_prior`` per axis."""
+        if self.mode == "naive":
+            drift = self.v_prior * dt
+            return np.full(3, math.sqrt(self.sigma_n * self.sigma_n + drift * drift))
+        return np.full(3, self.sigma_n * self.noise_gain(dt))
 
     def estimates_finite(self):
         """True when v and a are finite."""

@@ -6,7 +6,8 @@ Each evaluation at a control instant t runs, in the FMU's order:
    the last evaluation are screened and, if accepted, go to the estimator (observer or filter);
 2. prediction: r_hat for t + t_hat_d from the newest accepted fix (eq. ta, capped at
    ``horizon``); before the first fix every cell is set to the voltage of phase 0;
-3. a prediction outside +/- MAX_COORDINATE is not used: the outputs hold the last setting;
+3. a prediction outside +/- MAX_COORDINATE (or with a standard deviation that is not finite) is
+   not used: the outputs hold the last setting;
 4. beamformer and LUT: the phase of every cell for r_hat and its voltage;
 5. ``valid``: the inputs are the newest accepted fix and the look-ahead was not capped.
 
@@ -31,7 +32,7 @@ from ..physics.checks import check_choice, check_positive, check_vector
 from ..physics.geometry import RISGeometry, distances
 from .beamformer import phases
 from .fixes import FixRules, FixScreen, FixVerdict, take_fix
-from .kalman import KALMAN_MODES, KalmanPredictor
+from .kalman import KALMAN_MODES, KalmanPredictor, current_options
 from .lut import PhaseLUT
 from .observer import MODES
 from .predictor import ObserverPredictor
@@ -46,8 +47,8 @@ class RISController:
     Parameters
     ----------
     mode : str
-        'naive', 'ops', 'opa' (as the FMU) or a reference predictor of
-        :mod:`~ris_predictive_control.controller.kalman` (Python only so far).
+        'naive', 'ops', 'opa' or a Kalman predictor of
+        :mod:`~ris_predictive_control.controller.kalman` (all of them modes of the FMU).
     T_M : float
         Nominal localizer period, s.
     t_d_hat : float
@@ -67,12 +68,17 @@ class RISController:
     outlier_gate : float
         A fix farther than this from its prediction is rejected, m (tunable; 0: off).
     sigma_n : float
-        Localizer noise standard deviation, m (the Kalman modes' R).
+        Localizer noise standard deviation, m (the Kalman modes' R; every mode's ``r_hat_std``).
+    kalman : KalmanOptions, optional
+        Tuning of the Kalman modes (and ``v_prior`` of naive's ``r_hat_std``); default:
+        :func:`~ris_predictive_control.controller.kalman.current_options`.
 
     Attributes (the FMU's outputs after :meth:`step`)
     -------------------------------------------------
     r_hat : ndarray (3,)
         Position the setting is computed for, m.
+    r_hat_std : ndarray (3,)
+        Its standard deviation per axis, m (docs/fmu.md).
     v_hat, a_hat : ndarray (3,)
         The estimator's velocity (m/s) and acceleration (m/s^2).
     T_A : float
@@ -92,13 +98,14 @@ class RISController:
     def __init__(self, mode=k.DEFAULT_MODE, T_M=k.T_M, t_d_hat=k.T_D, M=k.RIS_M, N=k.RIS_N,
                  frequency=k.FREQUENCY, r_tx=k.R_TX, normal=k.RIS_NORMAL, axis_m=k.RIS_AXIS_M,
                  axis_n=k.RIS_AXIS_N, lut=None, horizon=k.HORIZON, outlier_gate=k.OUTLIER_GATE,
-                 sigma_n=0.0):
+                 sigma_n=k.SIGMA_N, kalman=None):
         self.mode = check_choice("mode", mode, CONTROLLER_MODES)
         self.T_M = check_positive("T_M", T_M, "s")
         self.t_d_hat = check_positive("t_d_hat", t_d_hat, "s", allow_zero=True)
         self.horizon = check_positive("horizon", horizon, "s")
         self.outlier_gate = check_positive("outlier_gate", outlier_gate, "m", allow_zero=True)
         self.sigma_n = check_positive("sigma_n", sigma_n, "m", allow_zero=True)
+        self.kalman = kalman if kalman is not None else current_options()
         self.geometry = RISGeometry(M, N, frequency, normal, axis_m, axis_n)
         self.r_tx = check_vector("r_tx", r_tx, "m", k.MAX_COORDINATE)
         self.lut = lut if lut is not None else PhaseLUT.default()
@@ -110,9 +117,10 @@ class RISController:
 
     def _new_estimator(self):
         if self.mode in MODES:
-            return ObserverPredictor(self.mode, self.T_M, self.t_d_hat, self.horizon)
-        return KalmanPredictor(self.mode, self.T_M, self.t_d_hat, self.sigma_n,
-                               horizon=self.horizon)
+            return ObserverPredictor(self.mode, self.T_M, self.t_d_hat, self.horizon,
+                                     self.sigma_n, self.kalman.v_prior)
+        return KalmanPredictor(self.mode, self.T_M, self.t_d_hat, self.sigma_n, self.kalman,
+                               self.horizon)
 
     def reset(self):
         """Back to the start of a run: no fix, the fallback setting (the FMU's reset)."""
@@ -126,7 +134,7 @@ class RISController:
 
     def _fallback(self):
         """Before the first accepted fix: every cell at the voltage of phase 0."""
-        self.r_hat, self.T_A, self.capped = np.zeros(3), 0.0, False
+        self.r_hat, self.r_hat_std, self.T_A, self.capped = np.zeros(3), np.zeros(3), 0.0, False
         self.V = self.lut.voltage(np.zeros(self.geometry.size))
         self.valid = False
 
@@ -193,14 +201,17 @@ class RISController:
         est.t_d_hat, est.horizon = self.t_d_hat, self.horizon     # both are tunable
         with np.errstate(over="ignore", invalid="ignore"):    # a diverging prediction is held
             r_hat = est.predict(t)
-        if not (np.all(np.abs(r_hat) <= k.MAX_COORDINATE) and np.isfinite(est.T_A)):
+        if not (np.all(np.abs(r_hat) <= k.MAX_COORDINATE) and np.isfinite(est.T_A)
+                and np.all(np.isfinite(est.r_hat_std))):
             if not self._held:
                 self._warn(f"t = {t:.17g} s: the prediction is outside +/- "
-                           f"{k.MAX_COORDINATE:g} m; the outputs hold the last setting")
+                           f"{k.MAX_COORDINATE:g} m or its standard deviation is not finite; "
+                           "the outputs hold the last setting")
             self._held, self.valid = True, False
             return
         self._held = False
         self.r_hat, self.T_A, self.capped = np.array(r_hat, dtype=float), est.T_A, est.capped
+        self.r_hat_std = np.array(est.r_hat_std, dtype=float)
         self.V = self.lut.voltage(phases(self.geometry, self.r_tx, self.r_hat,
                                          self._tx_distances))
         self.valid = self._screen.input_is_fix and not self.capped

@@ -2,7 +2,8 @@
 
 a. controller FMU step (set inputs, doStep, read outputs) for M x N = 10x10, 30x30, 100x100:
    from C (``fmu_bench``, which loads the FMU binary through its FMI API) and through fmpy
-   (the master's reused buffers); microseconds per step and nanoseconds per cell;
+   (the master's reused buffers); microseconds per step and nanoseconds per cell; and at 30 x 30
+   the step of every mode from C, without and with a new fix;
 b. the peer baseline: the Python reference controller packaged with pythonfmu, stepped by the
    same fmpy loop, and the ratio to ours;
 c. ``ris-cosim run ue1`` (FMU engine, four modes, 1.5 s simulated) wall time;
@@ -26,6 +27,7 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 
 from ..controller.fmu import fmu_path
+from ..controller.observer import MODE_NUMBERS
 from .engines.fmu import ControllerFMU
 from .run import simulate
 from .scenarios import load_scenario
@@ -83,12 +85,26 @@ def _loop_step_us(inst, min_steps, repeat, T=1e-3, min_s=0.2):
     return _median_time(lambda: run(steps), repeat) / steps * 1e6
 
 
-def _c_step_us(unzipdir, M, N, steps, repeat):
+def _c_step_us(unzipdir, M, N, steps, repeat, mode=None):
     if not BENCH_BINARY.exists():
         return None
-    out = subprocess.run([str(BENCH_BINARY), unzipdir, str(M), str(N), str(steps), str(repeat)],
-                         capture_output=True, text=True, check=True)
+    mode = [] if mode is None else [str(MODE_NUMBERS[mode])]
+    out = subprocess.run([str(BENCH_BINARY), unzipdir, str(M), str(N), str(steps), str(repeat),
+                          *mode], capture_output=True, text=True, check=True)
     return json.loads(out.stdout)
+
+
+def _mode_costs(unzipdir, steps, repeat):
+    """Per mode at 30 x 30, from C: the step without a new fix and the step with one (us), and
+    both against OPS's step without a fix."""
+    rows = []
+    for mode in MODE_NUMBERS:
+        c = _c_step_us(unzipdir, 30, 30, steps, repeat, mode)
+        rows.append({"mode": mode, "plain_us": c["us_plain_step"], "fix_us": c["us_fix_step"]})
+    ops = next(r["plain_us"] for r in rows if r["mode"] == "ops")
+    for r in rows:
+        r["plain_vs_ops"], r["fix_vs_ops"] = r["plain_us"] / ops, r["fix_us"] / ops
+    return rows
 
 
 def _peer_in_process(M, steps, repeat, min_s=0.2):
@@ -190,6 +206,8 @@ def run_benchmarks(repeat=5, quick=False):
             results["fmu_step"].append(row)
         # the loop's own cost: a 1 x 1 RIS leaves only Python, ctypes and the FMI bookkeeping
         results["fmpy_floor_us"] = _fmpy_step_us(work, model3, 1, 1, steps, repeat, min_s)
+        if BENCH_BINARY.exists():
+            results["modes"] = _mode_costs(work, 2000 if quick else 50000, repeat)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     if not BENCH_BINARY.exists():
@@ -258,6 +276,13 @@ def table(results):
                      f"{r['fmpy_ns_per_cell']:12.2f} {heap} {r['fmpy_rss_kib_per_instance']:8.1f}")
     lines.append(f"fmpy loop floor (a 1 x 1 RIS: Python, ctypes and FMI bookkeeping per step): "
                  f"{results['fmpy_floor_us']:.2f} us")
+    if results.get("modes"):
+        lines.append("step cost per mode at 30 x 30, from C (a new fix every 100 steps; x: "
+                     "against OPS's step without a fix):")
+        for r in results["modes"]:
+            lines.append(f"  {r['mode']:>9}: without a fix {r['plain_us']:6.2f} us "
+                         f"({r['plain_vs_ops']:.2f}x), with one {r['fix_us']:6.2f} us "
+                         f"({r['fix_vs_ops']:.2f}x)")
     lines.append("peer: the Python reference as a pythonfmu FMU (FMI 2), stepped by the same "
                  "fmpy loop; ours (FMI 3) and the ratio:")
     for p in results["peer"]:

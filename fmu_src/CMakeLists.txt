@@ -70,11 +70,14 @@ set(model_dir "${CMAKE_CURRENT_SOURCE_DIR}/${MODEL_NAME}")
 set(model_sources
     ${model_dir}/model.c ${model_dir}/variables.c ${model_dir}/modeldata.c
     ${model_dir}/geometry.c ${model_dir}/fixes.c ${model_dir}/observer.c
+    ${model_dir}/kalman_filter.c ${model_dir}/imm.c ${model_dir}/adaptive.c ${model_dir}/kalman.c
     ${model_dir}/predictor.c ${model_dir}/beamformer.c ${model_dir}/lut.c
     ${common_dir}/cosimulation.c)
 set(model_headers
     ${model_dir}/config.h ${model_dir}/constants.h ${model_dir}/variables.h
-    ${model_dir}/geometry.h ${model_dir}/fixes.h ${model_dir}/observer.h ${model_dir}/predictor.h
+    ${model_dir}/geometry.h ${model_dir}/fixes.h ${model_dir}/observer.h
+    ${model_dir}/kalman_filter.h ${model_dir}/imm.h ${model_dir}/adaptive.h ${model_dir}/kalman.h
+    ${model_dir}/predictor.h
     ${model_dir}/beamformer.h ${model_dir}/lut.h ${model_dir}/phase.h ${common_dir}/model.h
     ${common_dir}/cosimulation.h)
 set(fmi2_headers ${include_dir}/fmi2Functions.h ${include_dir}/fmi2FunctionTypes.h
@@ -83,8 +86,8 @@ set(fmi3_headers ${include_dir}/fmi3Functions.h ${include_dir}/fmi3FunctionTypes
     ${include_dir}/fmi3PlatformTypes.h)
 
 # FMI 2 has one scalar variable per cell voltage: generate V[1,1] .. V[M,N] (M = FMI2_M and
-# N = FMI2_N of config.h), the variables after the 36 scalars of FMI2.xml; the outputs are 26 ..
-# the last V (r_hat .. valid, V), each depending on the inputs 22 .. 25 (y[1..3], y_time)
+# N = FMI2_N of config.h), the variables after the scalars of FMI2.xml; every output (those of
+# FMI2.xml and the V) depends on every input. Indices are counted from the template.
 file(STRINGS "${MODEL_NAME}/config.h" fmi2_size REGEX "#define FMI2_[MN] ")
 string(REGEX MATCH "FMI2_M ([0-9]+)" _ "${fmi2_size}")
 set(FMI2_M ${CMAKE_MATCH_1})
@@ -93,7 +96,24 @@ set(FMI2_N ${CMAKE_MATCH_1})
 if(NOT FMI2_M OR NOT FMI2_N)
     message(FATAL_ERROR "FMI2_M / FMI2_N not found in ${MODEL_NAME}/config.h")
 endif()
-math(EXPR last_index "36 + ${FMI2_M} * ${FMI2_N}")
+file(STRINGS "${MODEL_NAME}/FMI2.xml" fmi2_scalars REGEX "<ScalarVariable ")
+set(index 0)
+set(fmi2_inputs "")
+set(fmi2_outputs "")
+foreach(line IN LISTS fmi2_scalars)
+    math(EXPR index "${index} + 1")
+    if(line MATCHES "causality=\"input\"")
+        list(APPEND fmi2_inputs ${index})
+    elseif(line MATCHES "causality=\"output\"")
+        list(APPEND fmi2_outputs ${index})
+    endif()
+endforeach()
+math(EXPR first_v "${index} + 1")
+math(EXPR last_index "${index} + ${FMI2_M} * ${FMI2_N}")
+foreach(v RANGE ${first_v} ${last_index})
+    list(APPEND fmi2_outputs ${v})
+endforeach()
+list(JOIN fmi2_inputs " " fmi2_dependencies)
 set(V_VARIABLES "")
 set(OUTPUT_UNKNOWNS "")
 set(INITIAL_UNKNOWNS "")
@@ -106,9 +126,9 @@ foreach(m RANGE 1 ${FMI2_M})
             "variability=\"discrete\" initial=\"calculated\"><Real unit=\"V\"/></ScalarVariable>\n")
     endforeach()
 endforeach()
-foreach(index RANGE 26 ${last_index})
+foreach(index IN LISTS fmi2_outputs)
     string(APPEND OUTPUT_UNKNOWNS
-        "      <Unknown index=\"${index}\" dependencies=\"22 23 24 25\"/>\n")
+        "      <Unknown index=\"${index}\" dependencies=\"${fmi2_dependencies}\"/>\n")
     string(APPEND INITIAL_UNKNOWNS "      <Unknown index=\"${index}\"/>\n")
 endforeach()
 
@@ -202,4 +222,12 @@ if(RIS_FMU_BUILD_TESTS AND UNIX)
     target_compile_options(fmu_harness PRIVATE ${ris_compile_options})
     set_target_properties(fmu_harness PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_link_libraries(fmu_harness PRIVATE ${CMAKE_DL_LIBS} m)
+    # the Kalman modes' long-run numerics, on the model's sources
+    add_executable(kalman_soak tests/kalman_soak.c ${model_dir}/kalman.c
+                   ${model_dir}/kalman_filter.c ${model_dir}/imm.c ${model_dir}/adaptive.c
+                   ${model_dir}/predictor.c ${model_dir}/observer.c)
+    target_include_directories(kalman_soak PRIVATE ${model_dir})
+    target_compile_options(kalman_soak PRIVATE ${ris_compile_options})
+    set_target_properties(kalman_soak PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+    target_link_libraries(kalman_soak PRIVATE m)
 endif()

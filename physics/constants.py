@@ -54,6 +54,22 @@ FUTURE_TOLERANCE = 1e-6              # * T_M: how far a fix may be stamped after
 MIN_FIX_INTERVAL = 1e-6              # * T_M: a fix closer than this to the newest is rejected
 ORTHONORMAL_TOLERANCE = 1e-9         # RIS frame: unit length and orthogonality
 
+# Kalman reference predictors (controller/kalman.py; the FMU's parameters of the same names)
+SIGMA_N = 0.0                        # m: localizer noise std the filters assume (R); 0: the floor
+Q_SCALE = 1.0                        # multiplies every process-noise density
+A_REF = 6.0                          # m/s^2: CV reference acceleration, q_cv = q_scale a_ref^2 T_M
+J_REF = 20.0                         # m/s^3: CA reference jerk, q_ca = q_scale j_ref^2 T_M
+V_PRIOR = 10.0                       # m/s: prior std of the velocity at the first fix
+A_PRIOR = 3.0                        # m/s^2: prior std of the acceleration at the first fix
+R_FLOOR = 1e-3                       # m: floor of the measurement-noise std
+IMM_STAY = 0.95                      # IMM: probability of staying in a model per fix
+CV_LADDER = (0.2, 0.6, 2.0, 6.0, 20.0)       # adaptive: CV filters' a_ref, m/s^2
+CA_LADDER = (2.0, 6.0, 20.0, 60.0, 200.0)    # adaptive: CA filters' j_ref, m/s^3
+FORGET = 0.9                         # adaptive: forgetting factor of the log-likelihoods per fix
+ANCHOR = 0.8                         # adaptive: prior weight of the two default filters together
+ANCHOR_CV = 0.85                     # adaptive: kf-cv's share of ANCHOR
+BANK_SIZE = 12                       # adaptive: most filters the bank holds (2 + both ladders)
+
 # LUT (docs/physics.md section 3)
 LUT_BINS = 4096                      # uniform phase bins over [-pi, pi)
 LUT_MAX_BINS = 2**24                 # larger tables are rejected (the FMU indexes bins as int32)

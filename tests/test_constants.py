@@ -1,7 +1,8 @@
 """The C FMU and the Python reference use the same numbers: every constant of
-fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the numerical
-constants of phase.h that have a meaning outside it) equals its twin in Python, and a C constant
-without a twin fails this test until one is named here."""
+fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the ladder length of
+kalman.h, log(2 pi) of kalman_filter.c, the numerical constants of phase.h that have a meaning
+outside it) equals its twin in Python, and a C constant without a twin fails this test until one
+is named here."""
 
 import re
 from pathlib import Path
@@ -31,6 +32,13 @@ TWINS = {
     "MAX_CELLS": k.MAX_CELLS, "MAX_COORDINATE": k.MAX_COORDINATE,
     "MAX_FREQUENCY": k.MAX_FREQUENCY, "LUT_MAX_BINS": k.LUT_MAX_BINS, "MOD_LIMIT": k.MOD_LIMIT,
     "FMI2_M": fmu.FMI2_M, "FMI2_N": fmu.FMI2_N, "LUT_HEADER": ",".join(LUT_COLUMNS),
+    "DEFAULT_SIGMA_N": k.SIGMA_N, "DEFAULT_Q_SCALE": k.Q_SCALE, "DEFAULT_A_REF": k.A_REF,
+    "DEFAULT_J_REF": k.J_REF, "DEFAULT_V_PRIOR": k.V_PRIOR, "DEFAULT_A_PRIOR": k.A_PRIOR,
+    "DEFAULT_R_FLOOR": k.R_FLOOR, "DEFAULT_IMM_STAY": k.IMM_STAY,
+    "DEFAULT_CV_LADDER": k.CV_LADDER, "DEFAULT_CA_LADDER": k.CA_LADDER,
+    "DEFAULT_FORGET": k.FORGET, "DEFAULT_ANCHOR": k.ANCHOR, "DEFAULT_ANCHOR_CV": k.ANCHOR_CV,
+    "BANK_SIZE": k.BANK_SIZE, "LADDER_LENGTH": len(k.CV_LADDER),
+    "LOG_TWO_PI": float(np.log(2.0 * np.pi)),
 }
 C_ONLY = {
     "CONSTANTS_H": "include guard",
@@ -59,7 +67,15 @@ def defines(path, names=None):
 
 C_CONSTANTS = {**defines(SOURCE / "constants.h"),
                **defines(SOURCE / "config.h", {"FMI2_M", "FMI2_N"}),
-               **defines(SOURCE / "lut.h", {"LUT_HEADER"})}
+               **defines(SOURCE / "lut.h", {"LUT_HEADER"}),
+               **defines(SOURCE / "kalman.h", {"LADDER_LENGTH"}),
+               **defines(SOURCE / "kalman_filter.c", {"LOG_TWO_PI"})}
+
+
+def test_bank_size_holds_the_largest_bank():
+    """BANK_SIZE: kf-cv, kf-ca and both ladders when neither holds the default level."""
+    assert k.BANK_SIZE == 2 + len(k.CV_LADDER) + len(k.CA_LADDER)
+    assert len(k.CV_LADDER) == len(k.CA_LADDER)
 
 
 def test_every_c_constant_has_a_python_twin():

@@ -8,9 +8,10 @@ One pass per realization steps, at every control period T and in this order:
    ``r_hat``, ``V`` (direct feedthrough: the setting for t_k) -> ``doStep(t_k, T)``;
 3. per mode, the delay line and the backscatter block: the power at the true UE position.
 
-That is the reference loop's order, so the same fixes give the same powers. A mode the FMU does
-not offer (a Kalman reference predictor) runs in the Python controller in the same loop, and
-the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix,
+That is the reference loop's order, so the same fixes give the same powers. The FMU offers every
+mode of the project (naive, OPS, OPA and the Kalman modes, with the run's ``sigma_n`` and the
+Kalman options in force); a mode an older or a user's FMU does not offer runs in the Python
+controller in the same loop, and the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix,
 get r_hat and V in one call, doStep), made through the FMU's C functions with arguments built
 once per instance: fmpy's wrappers convert and check every argument on every call, which cost
 several times the controller's own work at 30 x 30. Inputs keep their values between steps
@@ -29,6 +30,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
 from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
+from ...controller.kalman import OPTION_NAMES, current_options
 from ...plant.blocks import Block
 from .blocks import build_loop, python_controller, run_loop
 
@@ -53,8 +55,10 @@ class ControllerFMU:
         Extracted FMU.
     model : fmpy.model_description.ModelDescription
     parameters : dict
-        ``mode`` ('naive' | 'ops' | 'opa'), ``t_d_hat``, ``T_M`` (s), ``f`` (Hz), ``r_tx`` (m),
-        ``M``, ``N``; only the ones given are set.
+        ``mode`` (an item of the FMU's ``mode`` enumeration), ``t_d_hat``, ``T_M`` (s), ``f``
+        (Hz), ``r_tx`` (m), ``M``, ``N``, ``horizon``, ``sigma_n`` and the Kalman options
+        (:data:`~ris_predictive_control.controller.kalman.OPTION_NAMES`); only the ones given
+        are set.
     name : str
         Instance name.
 
@@ -142,9 +146,9 @@ class ControllerFMU:
             items = {item.name: int(item.value) for item in var.declaredType.items}
             setter = self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger
             setter([var.valueReference], [items[p["mode"]]])
-        for name in ("t_d_hat", "T_M", "f", "horizon"):
+        for name in ("t_d_hat", "T_M", "f", "horizon", "sigma_n") + OPTION_NAMES:
             if name in p:
-                self._set_real(name, [float(p[name])])
+                self._set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
         if "r_tx" in p:
             self._set_real("r_tx", [float(x) for x in p["r_tx"]])
 
@@ -208,7 +212,7 @@ class FMUEngine:
     Parameters
     ----------
     scenario, modes, lut
-        As every engine; ``lut`` is used only by the ``ideal`` benchmark and by modes the FMU
+        As every engine; ``lut`` is used only by the ``ideal`` benchmark and by modes an FMU
         lacks (the FMUs use the LUT they ship).
     fmi_version : {2, 3}
     fmu : path, optional
@@ -228,6 +232,23 @@ class FMUEngine:
         offered = fmu_modes(self.model)
         self.extra = {"fmi": fmi_version, "engines": {
             m: "fmu" if m in offered else "python" for m in modes if m != "ideal"}}
+        self.kalman = current_options()      # the Kalman options in force when the run starts
+        ladder = len(self.kalman.cv_ladder), len(self.kalman.ca_ladder)
+        if "adaptive" in modes and self.extra["engines"]["adaptive"] == "fmu" and ladder != (5, 5):
+            raise ValueError(f"the controller FMU's adaptive bank has ladders of 5 filters each; "
+                             f"the Kalman options have {ladder[0]} and {ladder[1]}: use the "
+                             f"reference or batch engine")
+
+    def _kalman_parameters(self):
+        """sigma_n and the Kalman options of the run (an FMU without the Kalman modes has none
+        of these parameters; its naive, OPS and OPA do not need them)."""
+        if "sigma_n" not in {v.name for v in self.model.modelVariables}:
+            return {}
+        options = {name: getattr(self.kalman, name) for name in OPTION_NAMES}
+        if len(self.kalman.cv_ladder) != 5 or len(self.kalman.ca_ladder) != 5:
+            options.pop("cv_ladder")
+            options.pop("ca_ladder")
+        return {"sigma_n": self.scenario.config.sigma_n, **options}
 
     def realizations(self):
         """Yield (r, :class:`Realization`) for every realization, in order."""
@@ -244,7 +265,8 @@ class FMUEngine:
                         return python(mode, name)
                     inst = ControllerFMU(unzipdir, self.model, dict(
                         mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
-                        r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon), name=name)
+                        r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon,
+                        **self._kalman_parameters()), name=name)
                     instances.append(inst)
                     return FMUController(inst, cfg.T, name)
                 try:

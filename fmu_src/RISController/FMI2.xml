@@ -4,7 +4,7 @@
   fmiVersion="2.0"
   modelName="RISController"
   guid="@INSTANTIATION_TOKEN@"
-  description="Predictive RIS beamforming controller: observer (naive / OPS / OPA), predictor, beamformer and phase-to-voltage LUT"
+  description="Predictive RIS beamforming controller: observer (naive / OPS / OPA) or Kalman filter (CV / CA / IMM / adaptive bank), predictor, beamformer and phase-to-voltage LUT"
   generationTool="ris-predictive-control fmu_src (CMake)"
   version="@PROJECT_VERSION@"
   variableNamingConvention="structured"
@@ -34,6 +34,7 @@
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m/s3"><BaseUnit m="1" s="-3"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
@@ -43,6 +44,10 @@
         <Item name="naive" value="1" description="hold the newest fix"/>
         <Item name="ops" value="2" description="two-point velocity (OPS)"/>
         <Item name="opa" value="3" description="three-point velocity and acceleration (OPA)"/>
+        <Item name="kf-cv" value="4" description="Kalman filter, constant velocity"/>
+        <Item name="kf-ca" value="5" description="Kalman filter, constant acceleration"/>
+        <Item name="imm" value="6" description="interacting multiple model of kf-cv and kf-ca"/>
+        <Item name="adaptive" value="7" description="bank of CV and CA filters weighted by their likelihood"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -93,7 +98,31 @@
     <!-- 34 --> <ScalarVariable name="a_hat[3]" valueReference="33" description="Acceleration estimate, z" causality="output" variability="discrete" initial="calculated"><Real unit="m/s2"/></ScalarVariable>
     <!-- 35 --> <ScalarVariable name="T_A" valueReference="9" description="Look-ahead used: min((t - t_q) + t_d_hat, horizon), t_q the time stamp of the newest accepted fix" causality="output" variability="discrete" initial="calculated"><Real unit="s"/></ScalarVariable>
     <!-- 36 --> <ScalarVariable name="valid" valueReference="36" description="True when the outputs are the prediction from the inputs as set (false: a rejected fix, no fix yet, or the look-ahead capped at horizon)" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
-    <!-- 37 .. 936 -->
+    <!-- 37 --> <ScalarVariable name="r_hat_std[1]" valueReference="37" description="Standard deviation of the predicted position, x" causality="output" variability="discrete" initial="calculated"><Real unit="m"/></ScalarVariable>
+    <!-- 38 --> <ScalarVariable name="r_hat_std[2]" valueReference="38" description="Standard deviation of the predicted position, y" causality="output" variability="discrete" initial="calculated"><Real unit="m"/></ScalarVariable>
+    <!-- 39 --> <ScalarVariable name="r_hat_std[3]" valueReference="39" description="Standard deviation of the predicted position, z" causality="output" variability="discrete" initial="calculated"><Real unit="m"/></ScalarVariable>
+    <!-- 40 --> <ScalarVariable name="sigma_n" valueReference="40" description="Localizer noise standard deviation the Kalman modes assume (R = max(sigma_n, r_floor)^2); also scales r_hat_std of every mode" causality="parameter" variability="fixed" initial="exact"><Real unit="m" min="0" start="0"/></ScalarVariable>
+    <!-- 41 --> <ScalarVariable name="q_scale" valueReference="41" description="Kalman modes: multiplies every process-noise density" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" start="1"/></ScalarVariable>
+    <!-- 42 --> <ScalarVariable name="a_ref" valueReference="42" description="Kalman CV reference acceleration: white-noise acceleration density q_scale a_ref^2 T_M" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="6"/></ScalarVariable>
+    <!-- 43 --> <ScalarVariable name="j_ref" valueReference="43" description="Kalman CA reference jerk: white-noise jerk density q_scale j_ref^2 T_M" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="20"/></ScalarVariable>
+    <!-- 44 --> <ScalarVariable name="v_prior" valueReference="44" description="Kalman modes: prior standard deviation of the velocity at the first fix (naive: the speed its r_hat_std assumes)" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" min="0" start="10"/></ScalarVariable>
+    <!-- 45 --> <ScalarVariable name="a_prior" valueReference="45" description="Kalman CA filters: prior standard deviation of the acceleration at the first fix" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="3"/></ScalarVariable>
+    <!-- 46 --> <ScalarVariable name="r_floor" valueReference="46" description="Kalman modes: floor of the measurement-noise standard deviation" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.001"/></ScalarVariable>
+    <!-- 47 --> <ScalarVariable name="imm_stay" valueReference="47" description="imm: probability of keeping the motion model from one fix to the next, in (0, 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.95"/></ScalarVariable>
+    <!-- 48 --> <ScalarVariable name="forget" valueReference="48" description="adaptive: weight of the older log-likelihoods per fix, in [0, 1]" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" max="1" start="0.9"/></ScalarVariable>
+    <!-- 49 --> <ScalarVariable name="anchor" valueReference="49" description="adaptive: prior weight of the two default filters (kf-cv, kf-ca) together, in [0, 1]" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" max="1" start="0.8"/></ScalarVariable>
+    <!-- 50 --> <ScalarVariable name="anchor_cv" valueReference="50" description="adaptive: kf-cv's share of anchor, in [0, 1]" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" max="1" start="0.85"/></ScalarVariable>
+    <!-- 51 --> <ScalarVariable name="cv_ladder[1]" valueReference="51" description="adaptive: reference accelerations of the bank's CV filters, filter 1" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="0.2"/></ScalarVariable>
+    <!-- 52 --> <ScalarVariable name="cv_ladder[2]" valueReference="52" description="adaptive: reference accelerations of the bank's CV filters, filter 2" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="0.6"/></ScalarVariable>
+    <!-- 53 --> <ScalarVariable name="cv_ladder[3]" valueReference="53" description="adaptive: reference accelerations of the bank's CV filters, filter 3" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="2"/></ScalarVariable>
+    <!-- 54 --> <ScalarVariable name="cv_ladder[4]" valueReference="54" description="adaptive: reference accelerations of the bank's CV filters, filter 4" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="6"/></ScalarVariable>
+    <!-- 55 --> <ScalarVariable name="cv_ladder[5]" valueReference="55" description="adaptive: reference accelerations of the bank's CV filters, filter 5" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" min="0" start="20"/></ScalarVariable>
+    <!-- 56 --> <ScalarVariable name="ca_ladder[1]" valueReference="56" description="adaptive: reference jerks of the bank's CA filters, filter 1" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="2"/></ScalarVariable>
+    <!-- 57 --> <ScalarVariable name="ca_ladder[2]" valueReference="57" description="adaptive: reference jerks of the bank's CA filters, filter 2" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="6"/></ScalarVariable>
+    <!-- 58 --> <ScalarVariable name="ca_ladder[3]" valueReference="58" description="adaptive: reference jerks of the bank's CA filters, filter 3" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="20"/></ScalarVariable>
+    <!-- 59 --> <ScalarVariable name="ca_ladder[4]" valueReference="59" description="adaptive: reference jerks of the bank's CA filters, filter 4" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="60"/></ScalarVariable>
+    <!-- 60 --> <ScalarVariable name="ca_ladder[5]" valueReference="60" description="adaptive: reference jerks of the bank's CA filters, filter 5" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s3" min="0" start="200"/></ScalarVariable>
+    <!-- 61 .. 960 -->
 @V_VARIABLES@
   </ModelVariables>
 

@@ -4,7 +4,7 @@
   fmiVersion="3.0"
   modelName="RISController"
   instantiationToken="@INSTANTIATION_TOKEN@"
-  description="Predictive RIS beamforming controller: observer (naive / OPS / OPA), predictor, beamformer and phase-to-voltage LUT"
+  description="Predictive RIS beamforming controller: observer (naive / OPS / OPA) or Kalman filter (CV / CA / IMM / adaptive bank), predictor, beamformer and phase-to-voltage LUT"
   generationTool="ris-predictive-control fmu_src (CMake)"
   version="@PROJECT_VERSION@">
 
@@ -31,6 +31,7 @@
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m/s3"><BaseUnit m="1" s="-3"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
@@ -39,6 +40,10 @@
       <Item name="naive" value="1" description="hold the newest fix"/>
       <Item name="ops" value="2" description="two-point velocity (OPS)"/>
       <Item name="opa" value="3" description="three-point velocity and acceleration (OPA)"/>
+      <Item name="kf-cv" value="4" description="Kalman filter, constant velocity"/>
+      <Item name="kf-ca" value="5" description="Kalman filter, constant acceleration"/>
+      <Item name="imm" value="6" description="interacting multiple model of kf-cv and kf-ca"/>
+      <Item name="adaptive" value="7" description="bank of CV and CA filters weighted by their likelihood"/>
     </EnumerationType>
   </TypeDefinitions>
 
@@ -76,6 +81,23 @@
     </Float64>
     <Float64 name="horizon" valueReference="34" causality="parameter" variability="tunable" unit="s" min="0" start="1" description="Largest look-ahead the predictor extrapolates; beyond it the setting is held and valid = false"/>
     <Float64 name="outlier_gate" valueReference="35" causality="parameter" variability="tunable" unit="m" min="0" start="10000" description="A fix farther than this from its prediction is rejected (0: no gate)"/>
+    <Float64 name="sigma_n" valueReference="40" causality="parameter" variability="fixed" unit="m" min="0" start="0" description="Localizer noise standard deviation the Kalman modes assume (R = max(sigma_n, r_floor)^2); also scales r_hat_std of every mode"/>
+    <Float64 name="q_scale" valueReference="41" causality="parameter" variability="fixed" unit="1" min="0" start="1" description="Kalman modes: multiplies every process-noise density"/>
+    <Float64 name="a_ref" valueReference="42" causality="parameter" variability="fixed" unit="m/s2" min="0" start="6" description="Kalman CV reference acceleration: white-noise acceleration density q_scale a_ref^2 T_M"/>
+    <Float64 name="j_ref" valueReference="43" causality="parameter" variability="fixed" unit="m/s3" min="0" start="20" description="Kalman CA reference jerk: white-noise jerk density q_scale j_ref^2 T_M"/>
+    <Float64 name="v_prior" valueReference="44" causality="parameter" variability="fixed" unit="m/s" min="0" start="10" description="Kalman modes: prior standard deviation of the velocity at the first fix (naive: the speed its r_hat_std assumes)"/>
+    <Float64 name="a_prior" valueReference="45" causality="parameter" variability="fixed" unit="m/s2" min="0" start="3" description="Kalman CA filters: prior standard deviation of the acceleration at the first fix"/>
+    <Float64 name="r_floor" valueReference="46" causality="parameter" variability="fixed" unit="m" start="0.001" description="Kalman modes: floor of the measurement-noise standard deviation"/>
+    <Float64 name="imm_stay" valueReference="47" causality="parameter" variability="fixed" unit="1" start="0.95" description="imm: probability of keeping the motion model from one fix to the next, in (0, 1)"/>
+    <Float64 name="forget" valueReference="48" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.9" description="adaptive: weight of the older log-likelihoods per fix, in [0, 1]"/>
+    <Float64 name="anchor" valueReference="49" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.8" description="adaptive: prior weight of the two default filters (kf-cv, kf-ca) together, in [0, 1]"/>
+    <Float64 name="anchor_cv" valueReference="50" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.85" description="adaptive: kf-cv's share of anchor, in [0, 1]"/>
+    <Float64 name="cv_ladder" valueReference="51" causality="parameter" variability="fixed" unit="m/s2" min="0" start="0.2 0.6 2 6 20" description="adaptive: reference accelerations of the bank's CV filters">
+      <Dimension start="5"/>
+    </Float64>
+    <Float64 name="ca_ladder" valueReference="56" causality="parameter" variability="fixed" unit="m/s3" min="0" start="2 6 20 60 200" description="adaptive: reference jerks of the bank's CA filters">
+      <Dimension start="5"/>
+    </Float64>
     <Float64 name="y" valueReference="22" causality="input" variability="discrete" unit="m" start="0 0 0" description="Latest localizer fix">
       <Dimension start="3"/>
     </Float64>
@@ -94,6 +116,9 @@
       <Dimension start="3"/>
     </Float64>
     <Float64 name="T_A" valueReference="9" causality="output" variability="discrete" initial="calculated" unit="s" description="Look-ahead used: min((time - t_q) + t_d_hat, horizon), t_q the time stamp of the newest accepted fix"/>
+    <Float64 name="r_hat_std" valueReference="37" causality="output" variability="discrete" initial="calculated" unit="m" description="Standard deviation of the predicted position per axis: Kalman modes from the filter covariance (with the process noise over T_A); OPS / OPA sigma_n times the noise gain; naive sqrt(sigma_n^2 + (v_prior T_A)^2)">
+      <Dimension start="3"/>
+    </Float64>
     <Boolean name="valid" valueReference="36" causality="output" variability="discrete" initial="calculated" description="True when the outputs are the prediction from the inputs as set (false: a rejected fix, no fix yet, or the look-ahead capped at horizon)"/>
   </ModelVariables>
 
@@ -104,12 +129,14 @@
     <Output valueReference="31" dependencies="22 8"/>
     <Output valueReference="9" dependencies="22 8"/>
     <Output valueReference="36" dependencies="22 8"/>
+    <Output valueReference="37" dependencies="22 8"/>
     <InitialUnknown valueReference="100"/>
     <InitialUnknown valueReference="25"/>
     <InitialUnknown valueReference="28"/>
     <InitialUnknown valueReference="31"/>
     <InitialUnknown valueReference="9"/>
     <InitialUnknown valueReference="36"/>
+    <InitialUnknown valueReference="37"/>
   </ModelStructure>
 
 </fmiModelDescription>

@@ -6,8 +6,8 @@
 
 #include "fixes.h"
 #include "geometry.h"
+#include "kalman.h"
 #include "lut.h"
-#include "observer.h"
 #include "predictor.h"
 
 #define MODEL_IDENTIFIER RISController
@@ -42,6 +42,20 @@ enum {
     vr_horizon = 34,
     vr_outlier_gate = 35,
     vr_valid = 36,
+    vr_r_hat_std = 37,
+    vr_sigma_n = 40,
+    vr_q_scale = 41,
+    vr_a_ref = 42,
+    vr_j_ref = 43,
+    vr_v_prior = 44,
+    vr_a_prior = 45,
+    vr_r_floor = 46,
+    vr_imm_stay = 47,
+    vr_forget = 48,
+    vr_anchor = 49,
+    vr_anchor_cv = 50,
+    vr_cv_ladder = 51,
+    vr_ca_ladder = 56,
     vr_V = 100
 };
 
@@ -53,8 +67,9 @@ typedef struct {
     char *lut_file;
     double y[3], y_time;
     bool inputsSet;   /* y or y_time set since instantiation: the start values are no fix */
+    KalmanOptions kalman;
     FixScreen screen;
-    Observer observer;
+    Estimator estimator;
     Prediction prediction;
     bool valid;       /* the outputs are the prediction from the inputs as set */
     bool held;        /* the last prediction was not finite: the outputs are held */

@@ -29,6 +29,22 @@
 #define DEFAULT_RIS_AXIS_N {0.0, 0.0, 1.0}
 #define LUT_FILE_NAME "lut.csv"        /* in the FMU's resources folder */
 
+/* the Kalman modes' tuning (controller/kalman.py's KalmanOptions) */
+#define DEFAULT_SIGMA_N 0.0            /* m: localizer noise the filters assume; 0: the floor */
+#define DEFAULT_Q_SCALE 1.0            /* multiplies every process-noise density */
+#define DEFAULT_A_REF 6.0              /* m/s^2: CV density q_scale a_ref^2 T_M */
+#define DEFAULT_J_REF 20.0             /* m/s^3: CA density q_scale j_ref^2 T_M */
+#define DEFAULT_V_PRIOR 10.0           /* m/s: prior std of the velocity at the first fix */
+#define DEFAULT_A_PRIOR 3.0            /* m/s^2: prior std of the acceleration */
+#define DEFAULT_R_FLOOR 1e-3           /* m: floor of the measurement-noise std */
+#define DEFAULT_IMM_STAY 0.95          /* IMM: probability of keeping the model per fix */
+#define DEFAULT_CV_LADDER {0.2, 0.6, 2.0, 6.0, 20.0}     /* adaptive: CV a_ref, m/s^2 */
+#define DEFAULT_CA_LADDER {2.0, 6.0, 20.0, 60.0, 200.0}  /* adaptive: CA j_ref, m/s^3 */
+#define DEFAULT_FORGET 0.9             /* adaptive: forgetting of the log-likelihoods per fix */
+#define DEFAULT_ANCHOR 0.8             /* adaptive: prior weight of kf-cv and kf-ca together */
+#define DEFAULT_ANCHOR_CV 0.85         /* adaptive: kf-cv's share of it */
+#define BANK_SIZE 12                   /* adaptive: most filters (2 + both ladders) */
+
 #define MAX_CELLS_PER_AXIS 4096
 #define MAX_CELLS 4194304              /* M * N */
 #define MAX_COORDINATE 1e6             /* m: larger |y_i| or |r_tx_i| are rejected */

@@ -4,9 +4,8 @@
 
 #include "constants.h"
 #include "fixes.h"
-#include "predictor.h"
 
-static FixVerdict screenInputs(const Observer *observer, const FixRules *rules,
+static FixVerdict screenInputs(const Estimator *estimator, const FixRules *rules,
                                const double y[3], double yTime, double time, double *residual) {
     double age;
 
@@ -26,12 +25,12 @@ static FixVerdict screenInputs(const Observer *observer, const FixRules *rules,
     if (yTime > time + FUTURE_TOLERANCE * rules->T_M + 4.0 * DBL_EPSILON * fabs(time)) {
         return FixInFuture;
     }
-    if (observer->count == 0) {
+    if (estimatorCount(estimator) == 0) {
         return FixAccepted;
     }
-    age = yTime - observer->t[0];
+    age = yTime - estimatorNewestTime(estimator);
     if (age == 0.0) {
-        const double *newest = observer->y[0];
+        const double *newest = estimatorNewestFix(estimator);
         return y[0] == newest[0] && y[1] == newest[1] && y[2] == newest[2] ? FixNewest
                                                                            : FixSameTime;
     }
@@ -43,7 +42,7 @@ static FixVerdict screenInputs(const Observer *observer, const FixRules *rules,
     }
     if (rules->outlierGate > 0.0 && age <= rules->horizon) {
         double r[3], d[3];
-        extrapolate(observer, rules->mode, age, r);
+        positionAfter(estimator, age, r);
         for (int i = 0; i < 3; i++) {
             d[i] = y[i] - r[i];
         }
@@ -55,11 +54,11 @@ static FixVerdict screenInputs(const Observer *observer, const FixRules *rules,
     return FixAccepted;
 }
 
-FixVerdict takeFix(FixScreen *screen, Observer *observer, const FixRules *rules,
+FixVerdict takeFix(FixScreen *screen, Estimator *estimator, const FixRules *rules,
                    const double y[3], double yTime, double time, double *residual) {
     const double input[4] = {y[0], y[1], y[2], yTime};
     FixVerdict verdict;
-    Observer next;
+    Estimator next;
 
     if (screen->hasSeen && memcmp(screen->seen, input, sizeof(input)) == 0) {
         return FixUnchanged;
@@ -67,17 +66,17 @@ FixVerdict takeFix(FixScreen *screen, Observer *observer, const FixRules *rules,
     memcpy(screen->seen, input, sizeof(input));
     screen->hasSeen = true;
     *residual = 0.0;
-    verdict = screenInputs(observer, rules, y, yTime, time, residual);
+    verdict = screenInputs(estimator, rules, y, yTime, time, residual);
     screen->inputIsFix = verdict == FixNewest;
     if (verdict != FixAccepted) {
         return verdict;
     }
-    next = *observer;
-    observerUpdate(&next, rules->mode, rules->T_M, y, yTime);
-    if (!observerIsFinite(&next)) {
+    next = *estimator;
+    estimatorUpdate(&next, y, yTime);
+    if (!estimatorIsFinite(&next)) {
         return FixDegenerate;
     }
-    *observer = next;
+    *estimator = next;
     screen->inputIsFix = true;
     return FixAccepted;
 }

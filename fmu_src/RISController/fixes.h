@@ -1,16 +1,16 @@
 #ifndef FIXES_H
 #define FIXES_H
 
-/* Which inputs become fixes: a changed (y, y_time) is screened before the observer takes it
-   (docs/reliability.md). A rejected fix leaves the observer as it was, like a dropout. */
+/* Which inputs become fixes: a changed (y, y_time) is screened before the estimator takes it
+   (docs/reliability.md). A rejected fix leaves the estimator as it was, like a dropout. */
 
 #include <stdbool.h>
 
-#include "observer.h"
+#include "predictor.h"
 
 typedef enum {
     FixUnchanged,    /* the inputs are those screened last time */
-    FixAccepted,     /* a new fix, taken by the observer */
+    FixAccepted,     /* a new fix, taken by the estimator */
     FixNewest,       /* the inputs are the newest accepted fix again */
     FixNotFinite,
     FixOutOfRange,
@@ -29,11 +29,10 @@ typedef struct {
 } FixScreen;
 
 typedef struct {
-    PredictionMode mode;
     double T_M, horizon, outlierGate;
 } FixRules;
 
-FixVerdict takeFix(FixScreen *screen, Observer *observer, const FixRules *rules,
+FixVerdict takeFix(FixScreen *screen, Estimator *estimator, const FixRules *rules,
                    const double y[3], double yTime, double time, double *residual);
 const char *fixVerdictText(FixVerdict verdict);
 

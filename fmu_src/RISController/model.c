@@ -25,11 +25,13 @@ void setStartValues(ModelInstance *comp) {
     memcpy(d->ris_normal, normal, sizeof(normal));
     memcpy(d->ris_axis_m, axisM, sizeof(axisM));
     memcpy(d->ris_axis_n, axisN, sizeof(axisN));
+    kalmanDefaultOptions(&d->kalman);
 }
 
 static Status validateParameters(ModelInstance *comp) {
     const ModelData *d = &comp->modelData;
     const char *orientation = checkOrientation(d->ris_normal, d->ris_axis_m, d->ris_axis_n);
+    const char *kalman = kalmanOptionsProblem(&d->kalman);
 
     if (!(d->T_M > 0.0) || !isfinite(d->T_M)) {
         logError(comp, "T_M must be a positive number of seconds, got %g.", d->T_M);
@@ -48,6 +50,8 @@ static Status validateParameters(ModelInstance *comp) {
     } else if (orientation) {
         logError(comp, "Invalid RIS orientation: %s (tolerance %g).", orientation,
                  ORTHONORMAL_TOLERANCE);
+    } else if (kalman) {
+        logError(comp, "Invalid Kalman parameters: %s.", kalman);
     } else {
         return OK;
     }
@@ -105,7 +109,7 @@ static void fallbackSetting(ModelData *d) {
 
 /* only once configured: the buffers then match M and N */
 static void resetRun(ModelData *d) {
-    observerReset(&d->observer);
+    estimatorReset(&d->estimator, d->mode, d->T_M, &d->kalman);
     memset(&d->screen, 0, sizeof(d->screen));
     fallbackSetting(d);
     d->held = false;
@@ -159,18 +163,19 @@ Status startRun(ModelInstance *comp) {
 /* the newest inputs -> a fix, or a rejection (a Warning the first time they are seen) */
 static Status screenFix(ModelInstance *comp) {
     ModelData *d = &comp->modelData;
-    const FixRules rules = {d->mode, d->T_M, d->horizon, d->outlier_gate};
+    const FixRules rules = {d->T_M, d->horizon, d->outlier_gate};
     char detail[128] = "";
     double residual = 0.0;
-    FixVerdict verdict = takeFix(&d->screen, &d->observer, &rules, d->y, d->y_time, comp->time,
-                                 &residual);
+    FixVerdict verdict = takeFix(&d->screen, &d->estimator, &rules, d->y, d->y_time,
+                                 comp->time, &residual);
 
     if (verdict == FixUnchanged || verdict == FixNewest) {
         return OK;
     }
     if (verdict == FixAccepted) {
         logEvent(comp, "t = %.17g s: fix %zu, y = (%.17g, %.17g, %.17g) m at y_time = %.17g s.",
-                 comp->time, d->observer.count, d->y[0], d->y[1], d->y[2], d->y_time);
+                 comp->time, estimatorCount(&d->estimator), d->y[0], d->y[1], d->y[2],
+                 d->y_time);
         return OK;
     }
     if (verdict == FixOutlier) {
@@ -181,11 +186,11 @@ static Status screenFix(ModelInstance *comp) {
     } else if (verdict == FixInFuture) {
         snprintf(detail, sizeof(detail), " (%.17g s)", comp->time);
     }
-    if (d->observer.count > 0) {
+    if (estimatorCount(&d->estimator) > 0) {
         logWarning(comp, "t = %.17g s: fix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
                    "rejected: %s%s; the outputs extrapolate the fix at %.17g s (valid = false).",
                    comp->time, d->y[0], d->y[1], d->y[2], d->y_time, fixVerdictText(verdict),
-                   detail, d->observer.t[0]);
+                   detail, estimatorNewestTime(&d->estimator));
     } else {
         logWarning(comp, "t = %.17g s: fix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
                    "rejected: %s%s; no fix accepted yet (valid = false).", comp->time, d->y[0],
@@ -199,18 +204,21 @@ static Status computeOutputs(ModelInstance *comp) {
     const bool wasCapped = d->prediction.capped, wasValid = d->valid;
     Prediction p;
 
-    if (d->observer.count == 0) {
+    if (estimatorCount(&d->estimator) == 0) {
         fallbackSetting(d);
         return OK;
     }
-    predict(&d->observer, d->mode, d->t_d_hat, d->horizon, comp->time, &p);
+    predict(&d->estimator, d->t_d_hat, d->horizon, comp->time, &p);
     if (!(fabs(p.r_hat[0]) <= MAX_COORDINATE) || !(fabs(p.r_hat[1]) <= MAX_COORDINATE)
-        || !(fabs(p.r_hat[2]) <= MAX_COORDINATE) || !isfinite(p.T_A)) {
+        || !(fabs(p.r_hat[2]) <= MAX_COORDINATE) || !isfinite(p.T_A)
+        || !isfinite(p.r_hat_std[0]) || !isfinite(p.r_hat_std[1])
+        || !isfinite(p.r_hat_std[2])) {
         Status status = d->held ? OK : Warning;
         if (!d->held) {
-            logWarning(comp, "t = %.17g s: the prediction (%g, %g, %g) m is outside +/- %g m; "
-                       "the outputs hold the last setting (valid = false).", comp->time,
-                       p.r_hat[0], p.r_hat[1], p.r_hat[2], MAX_COORDINATE);
+            logWarning(comp, "t = %.17g s: the prediction (%g, %g, %g) m is outside +/- %g m "
+                       "or its standard deviation is not finite; the outputs hold the last "
+                       "setting (valid = false).", comp->time, p.r_hat[0], p.r_hat[1],
+                       p.r_hat[2], MAX_COORDINATE);
         }
         d->held = true;
         d->valid = false;
@@ -224,12 +232,12 @@ static Status computeOutputs(ModelInstance *comp) {
     if (p.capped && !wasCapped) {
         logWarning(comp, "t = %.17g s: no new fix since y_time = %.17g s; the look-ahead is "
                    "capped at horizon = %g s and the setting held (valid = false).", comp->time,
-                   d->observer.t[0], d->horizon);
+                   estimatorNewestTime(&d->estimator), d->horizon);
         return Warning;
     }
     if (d->valid && !wasValid) {
         logEvent(comp, "t = %.17g s: valid (the outputs extrapolate the fix at %.17g s).",
-                 comp->time, d->observer.t[0]);
+                 comp->time, estimatorNewestTime(&d->estimator));
     }
     return OK;
 }

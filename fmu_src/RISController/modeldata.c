@@ -73,14 +73,18 @@ static bool allFinite(const double *values, size_t n) {
 static bool plausible(const ModelData *d) {
     const bool *flags[] = {&d->isConfigured, &d->valid, &d->held, &d->inputsSet,
                            &d->screen.hasSeen, &d->screen.inputIsFix, &d->prediction.capped};
-    const Observer *o = &d->observer;
+    const Estimator *e = &d->estimator;
+    const Observer *o = &e->observer;
 
     for (size_t i = 0; i < sizeof(flags) / sizeof(flags[0]); i++) {
         if (!isBoolean(flags[i])) {
             return false;
         }
     }
-    return d->mode >= ModeNaive && d->mode <= ModeOpa
+    return d->mode >= ModeNaive && d->mode <= ModeAdaptive && !kalmanOptionsProblem(&d->kalman)
+           && (int)e->mode >= 0 && e->mode <= ModeAdaptive && isfinite(e->T_M)
+           && isfinite(e->sigma_n) && isfinite(e->v_prior)
+           && kalmanIsPlausible(&e->kalman, isKalmanMode(e->mode) ? e->mode : 0)
            && d->M >= 1 && d->M <= MAX_CELLS_PER_AXIS && d->N >= 1 && d->N <= MAX_CELLS_PER_AXIS
            && isfinite(d->t_d_hat) && d->t_d_hat >= 0.0 && isfinite(d->T_M)
            && isfinite(d->f) && isfinite(d->horizon) && d->horizon > 0.0
@@ -88,6 +92,7 @@ static bool plausible(const ModelData *d) {
            && allFinite(d->r_tx, 3) && allFinite(d->ris_normal, 3) && allFinite(d->ris_axis_m, 3)
            && allFinite(d->ris_axis_n, 3) && allFinite(&o->y[0][0], 9) && allFinite(o->t, 3)
            && allFinite(o->v, 3) && allFinite(o->a, 3) && allFinite(d->prediction.r_hat, 3)
+           && allFinite(d->prediction.r_hat_std, 3)
            && isfinite(d->prediction.T_A)
            && (!d->bufferLength || (d->lut.L >= 2 && d->geometry.M == d->M
                                     && d->geometry.N == d->N && isfinite(d->geometry.k0)

@@ -9,7 +9,11 @@
 typedef enum {
     ModeNaive = 1,
     ModeOps = 2,
-    ModeOpa = 3
+    ModeOpa = 3,
+    ModeKfCv = 4,      /* the Kalman modes of kalman.h */
+    ModeKfCa = 5,
+    ModeImm = 6,
+    ModeAdaptive = 7
 } PredictionMode;
 
 typedef struct {

@@ -7,7 +7,9 @@
 
 static const ValueReference float64Arrays[] = {
     vr_t_d_hat, vr_T_M, vr_f, vr_y_time, vr_T_A, vr_r_tx, vr_ris_normal, vr_ris_axis_m,
-    vr_ris_axis_n, vr_y, vr_r_hat, vr_v_hat, vr_a_hat, vr_horizon, vr_outlier_gate, vr_V
+    vr_ris_axis_n, vr_y, vr_r_hat, vr_v_hat, vr_a_hat, vr_horizon, vr_outlier_gate,
+    vr_r_hat_std, vr_sigma_n, vr_q_scale, vr_a_ref, vr_j_ref, vr_v_prior, vr_a_prior, vr_r_floor,
+    vr_imm_stay, vr_forget, vr_anchor, vr_anchor_cv, vr_cv_ladder, vr_ca_ladder, vr_V
 };
 
 static bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
@@ -29,13 +31,41 @@ static bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variabl
         case vr_ris_axis_n: VARIABLE(d->ris_axis_n, 3, KindParameter, RangeAny, "ris_axis_n");
         case vr_y: VARIABLE(d->y, 3, KindInput, RangeAny, "y");
         case vr_r_hat: VARIABLE(d->prediction.r_hat, 3, KindOutput, RangeAny, "r_hat");
-        case vr_v_hat: VARIABLE(d->observer.v, 3, KindOutput, RangeAny, "v_hat");
-        case vr_a_hat: VARIABLE(d->observer.a, 3, KindOutput, RangeAny, "a_hat");
+        case vr_v_hat:
+            VARIABLE(estimatorVelocity(&d->estimator), 3, KindOutput, RangeAny, "v_hat");
+        case vr_a_hat:
+            VARIABLE(estimatorAcceleration(&d->estimator), 3, KindOutput, RangeAny, "a_hat");
+        case vr_r_hat_std:
+            VARIABLE(d->prediction.r_hat_std, 3, KindOutput, RangeAny, "r_hat_std");
         case vr_horizon:
             VARIABLE(&d->horizon, 1, KindTunableParameter, RangePositive, "horizon");
         case vr_outlier_gate:
             VARIABLE(&d->outlier_gate, 1, KindTunableParameter, RangeNonNegative,
                      "outlier_gate");
+        case vr_sigma_n:
+            VARIABLE(&d->kalman.sigma_n, 1, KindParameter, RangeNonNegative, "sigma_n");
+        case vr_q_scale:
+            VARIABLE(&d->kalman.q_scale, 1, KindParameter, RangeNonNegative, "q_scale");
+        case vr_a_ref: VARIABLE(&d->kalman.a_ref, 1, KindParameter, RangeNonNegative, "a_ref");
+        case vr_j_ref: VARIABLE(&d->kalman.j_ref, 1, KindParameter, RangeNonNegative, "j_ref");
+        case vr_v_prior:
+            VARIABLE(&d->kalman.v_prior, 1, KindParameter, RangeNonNegative, "v_prior");
+        case vr_a_prior:
+            VARIABLE(&d->kalman.a_prior, 1, KindParameter, RangeNonNegative, "a_prior");
+        case vr_r_floor:
+            VARIABLE(&d->kalman.r_floor, 1, KindParameter, RangePositive, "r_floor");
+        case vr_imm_stay:
+            VARIABLE(&d->kalman.imm_stay, 1, KindParameter, RangeOpenUnit, "imm_stay");
+        case vr_forget: VARIABLE(&d->kalman.forget, 1, KindParameter, RangeUnit, "forget");
+        case vr_anchor: VARIABLE(&d->kalman.anchor, 1, KindParameter, RangeUnit, "anchor");
+        case vr_anchor_cv:
+            VARIABLE(&d->kalman.anchor_cv, 1, KindParameter, RangeUnit, "anchor_cv");
+        case vr_cv_ladder:
+            VARIABLE(d->kalman.cv_ladder, LADDER_LENGTH, KindParameter, RangeNonNegative,
+                     "cv_ladder");
+        case vr_ca_ladder:
+            VARIABLE(d->kalman.ca_ladder, LADDER_LENGTH, KindParameter, RangeNonNegative,
+                     "ca_ladder");
         case vr_V: VARIABLE(d->V, cellCount(d), KindOutput, RangeAny, "V");
 #undef VARIABLE
         default: return false;
@@ -85,13 +115,18 @@ static bool enoughValues(ModelInstance *comp, const Float64Variable *var, size_t
 
 static bool inRange(ModelInstance *comp, const Float64Variable *var, ValueReference vr,
                     double value) {
-    static const char *const expected[] = {"finite", "finite and >= 0", "finite and > 0"};
+    static const char *const expected[] = {"finite", "finite and >= 0", "finite and > 0",
+                                           "in [0, 1]", "in (0, 1)"};
     bool ok = isfinite(value);
 
     if (var->range == RangeNonNegative) {
         ok = ok && value >= 0.0;
     } else if (var->range == RangePositive) {
         ok = ok && value > 0.0;
+    } else if (var->range == RangeUnit) {
+        ok = ok && value >= 0.0 && value <= 1.0;
+    } else if (var->range == RangeOpenUnit) {
+        ok = ok && value > 0.0 && value < 1.0;
     }
     if (!ok) {
         logError(comp, "Variable %s (value reference %u) must be %s, got %g.", var->name, vr,
@@ -260,11 +295,13 @@ Status setInt64(ModelInstance *comp, ValueReference vr, const int64_t values[], 
     if (!allowedToSet(comp, KindParameter, "mode")) {
         return Error;
     }
-    if (value < ModeNaive || value > ModeOpa) {
-        logError(comp, "mode must be 1 (naive), 2 (ops) or 3 (opa), got %lld.", (long long)value);
+    if (value < ModeNaive || value > ModeAdaptive) {
+        logError(comp, "mode must be 1 (naive), 2 (ops), 3 (opa), 4 (kf-cv), 5 (kf-ca), 6 (imm) "
+                 "or 7 (adaptive), got %lld.", (long long)value);
         return Error;
     }
     comp->modelData.mode = (PredictionMode)value;
+    comp->modelData.isConfigured = false;    /* a new mode starts a new run */
     comp->isDirtyValues = true;
     return OK;
 }

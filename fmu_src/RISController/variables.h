@@ -9,7 +9,9 @@
 typedef enum {
     RangeAny,          /* finite */
     RangeNonNegative,  /* finite and >= 0 */
-    RangePositive      /* finite and > 0 */
+    RangePositive,     /* finite and > 0 */
+    RangeUnit,         /* in [0, 1] */
+    RangeOpenUnit      /* in (0, 1) */
 } ValueRange;
 
 typedef struct {

@@ -5,7 +5,7 @@
 
 #include "harness.h"
 
-#define OUT_SIZE (4 + MAX_CELLS)
+#define OUT_SIZE (4 + HARNESS_CELLS)
 
 static int worst(int a, int b) {
     return a > b ? a : b;
@@ -45,7 +45,7 @@ static int getOutputs(Harness *h, double out[OUT_SIZE]) {
         status = F2(fmi2GetReal)(h->instance, h->outVr, h->nOutVr, out);
     } else {
         const fmi3ValueReference vr[3] = {vr_r_hat, vr_T_A, vr_V};
-        CHECK(cells <= MAX_CELLS, "%zu cells", cells);
+        CHECK(cells <= HARNESS_CELLS, "%zu cells", cells);
         status = F3(fmi3GetFloat64)(h->instance, vr, 3, out, 4 + cells);
     }
     if (status <= fmi2Warning) {
@@ -373,10 +373,10 @@ void randomCalls(Harness *proto, const char *dir, long calls, unsigned long seed
             default: {
                 const unsigned int vr = vr_mode;
                 if (h->version == 2) {
-                    const fmi2Integer mode = (fmi2Integer)((r >> 8) % 5);
+                    const fmi2Integer mode = (fmi2Integer)((r >> 8) % 9);
                     F2(fmi2SetInteger)(h->instance, &vr, 1, &mode);
                 } else {
-                    const fmi3Int64 mode = (fmi3Int64)((r >> 8) % 5);
+                    const fmi3Int64 mode = (fmi3Int64)((r >> 8) % 9);
                     F3(fmi3SetInt64)(h->instance, &vr, 1, &mode, 1);
                 }
                 break;

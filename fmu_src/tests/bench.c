@@ -1,11 +1,13 @@
 /* fmu_bench: times the controller FMU's control step from C, through its FMI 3 API only.
 
-   usage: fmu_bench <extracted FMI 3 FMU folder> M N steps repeats
+   usage: fmu_bench <extracted FMI 3 FMU folder> M N steps repeats [mode]
 
-   One step = set y and y_time (a new fix every 100 steps of 1 ms on a 20 m circle), read r_hat and the
-   M x N voltages, doStep. Prints one JSON object: the median microseconds per step over the
-   repeats, each repeat's value, and the heap memory one configured instance holds (glibc's
-   mallinfo2 over MEMORY_INSTANCES instances; -1 where unavailable). */
+   One step = set y and y_time (a new fix every 100 steps of 1 ms on a 20 m circle), read r_hat
+   and the M x N voltages, doStep; mode is the FMU's mode number (default 3, OPA). Prints one
+   JSON object: the median microseconds per step over the repeats, each repeat's value, the
+   medians over the steps that bring a new fix and over those that do not (each step timed on
+   its own), and the heap memory one configured instance holds (glibc's mallinfo2 over
+   MEMORY_INSTANCES instances; -1 where unavailable). */
 
 #define _POSIX_C_SOURCE 200809L
 
@@ -44,12 +46,11 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
     }
 }
 
-/* an instance of the given size in Step Mode (mode OPA), its outputs read once if out is
-   given; NULL (nothing left allocated) on failure */
+/* an instance of the given size in Step Mode, its outputs read once if out is given; NULL
+   (nothing left allocated) on failure */
 static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[2],
-                          const char *name, double *out, size_t cells) {
+                          const char *name, double *out, size_t cells, fmi3Int64 mode) {
     fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode, vrOut[2] = {vr_r_hat, vr_V};
-    fmi3Int64 mode = 3;
     fmi3Instance instance = F(fmi3InstantiateCoSimulation)(name, INSTANTIATION_TOKEN, uri,
                                                             fmi3False, fmi3False, fmi3False,
                                                             fmi3False, NULL, 0, NULL, logger,
@@ -77,7 +78,7 @@ static double instanceMemory(void *library, const char *uri, const fmi3UInt64 si
     double before = heapBytes(), after;
     int i, n = 0;
     for (i = 0; i < MEMORY_INSTANCES; i++) {
-        if (!(instances[n] = setUp(library, uri, size, "memory", out, cells))) {
+        if (!(instances[n] = setUp(library, uri, size, "memory", out, cells, 3))) {
             break;
         }
         n++;
@@ -103,12 +104,15 @@ int main(int argc, char *argv[]) {
     fmi3SetFloat64TYPE *set;
     fmi3GetFloat64TYPE *get;
     fmi3DoStepTYPE *doStep;
-    double in[4], *out, runs[64], t = 0.0, checksum;
+    double in[4], *out, runs[64], fixRuns[64], plainRuns[64], t = 0.0, checksum;
     long steps, repeats, k = 0, r, i;
+    fmi3Int64 mode = 3;
     size_t cells;
 
-    if (argc != 6 || (steps = atol(argv[4])) < 1 || (repeats = atol(argv[5])) < 1 || repeats > 64) {
-        fprintf(stderr, "usage: %s <extracted FMI 3 FMU folder> M N steps repeats(1-64)\n", argv[0]);
+    if ((argc != 6 && argc != 7) || (steps = atol(argv[4])) < 1 || (repeats = atol(argv[5])) < 1
+        || repeats > 64 || (argc == 7 && (mode = atol(argv[6])) < 1)) {
+        fprintf(stderr, "usage: %s <extracted FMI 3 FMU folder> M N steps repeats(1-64) "
+                "[mode]\n", argv[0]);
         return 2;
     }
     size[0] = strtoull(argv[2], NULL, 10);
@@ -120,7 +124,7 @@ int main(int argc, char *argv[]) {
         fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
         return 2;
     }
-    if (!(instance = setUp(library, uri, size, "bench", NULL, 0))) {
+    if (!(instance = setUp(library, uri, size, "bench", NULL, 0, mode))) {
         fprintf(stderr, "could not set up a %s x %s instance\n", argv[2], argv[3]);
         return 1;
     }
@@ -129,12 +133,15 @@ int main(int argc, char *argv[]) {
     doStep = F(fmi3DoStep);
     out = malloc((cells + 3) * sizeof(double));
     for (r = 0; r < repeats; r++) {
-        struct timespec start, end;
+        struct timespec start, end, s0, s1;
+        double fixTime = 0.0, plainTime = 0.0;
+        long fixSteps = 0;
         clock_gettime(CLOCK_MONOTONIC, &start);
         for (i = 0; i < steps; i++, k++) {
             fmi3Boolean event, terminate, early;
-            double next = (double)(k + 1) * 1e-3;
+            double next = (double)(k + 1) * 1e-3, dt;
             long fix = k / 100 * 100;
+            clock_gettime(CLOCK_MONOTONIC, &s0);
             in[3] = (double)fix * 1e-3;
             in[0] = 10.0 + 20.0 * cos(0.5 * in[3]);    /* a 20 m circle at 10 m/s: bounded */
             in[1] = 50.0 + 20.0 * sin(0.5 * in[3]);    /* however long the run */
@@ -145,20 +152,35 @@ int main(int argc, char *argv[]) {
                 fprintf(stderr, "step %ld failed\n", k);
                 return 1;
             }
+            clock_gettime(CLOCK_MONOTONIC, &s1);
+            dt = (double)(s1.tv_sec - s0.tv_sec) + 1e-9 * (double)(s1.tv_nsec - s0.tv_nsec);
+            if (fix == k) {
+                fixTime += dt;
+                fixSteps++;
+            } else {
+                plainTime += dt;
+            }
             t = next;
         }
         clock_gettime(CLOCK_MONOTONIC, &end);
         runs[r] = 1e6 * ((double)(end.tv_sec - start.tv_sec)
                          + 1e-9 * (double)(end.tv_nsec - start.tv_nsec)) / (double)steps;
+        fixRuns[r] = fixSteps ? 1e6 * fixTime / (double)fixSteps : 0.0;
+        plainRuns[r] = steps > fixSteps ? 1e6 * plainTime / (double)(steps - fixSteps) : 0.0;
     }
-    printf("{\"M\": %s, \"N\": %s, \"steps\": %ld, \"runs_us\": [", argv[2], argv[3], steps);
+    printf("{\"M\": %s, \"N\": %s, \"mode\": %lld, \"steps\": %ld, \"runs_us\": [", argv[2],
+           argv[3], (long long)mode, steps);
     for (r = 0; r < repeats; r++) {
         printf("%s%.4f", r ? ", " : "", runs[r]);
     }
     qsort(runs, (size_t)repeats, sizeof(double), compare);
+    qsort(fixRuns, (size_t)repeats, sizeof(double), compare);
+    qsort(plainRuns, (size_t)repeats, sizeof(double), compare);
     checksum = out[0] + out[3];
-    printf("], \"us_per_step\": %.4f, \"checksum\": %.17g, \"heap_bytes_per_instance\": %.0f}\n",
-           runs[repeats / 2], checksum, instanceMemory(library, uri, size, out, cells));
+    printf("], \"us_per_step\": %.4f, \"us_fix_step\": %.4f, \"us_plain_step\": %.4f, "
+           "\"checksum\": %.17g, \"heap_bytes_per_instance\": %.0f}\n", runs[repeats / 2],
+           fixRuns[repeats / 2], plainRuns[repeats / 2], checksum,
+           instanceMemory(library, uri, size, out, cells));
     F(fmi3FreeInstance)(instance);
     free(out);
     dlclose(library);

@@ -6,8 +6,9 @@
 # 1. builds fmu_src twice: plain (the CMake defaults) and with
 #    -fsanitize=address,undefined -fno-sanitize-recover=all;
 # 2. AddressSanitizer + UndefinedBehaviorSanitizer + LeakSanitizer: the C harness on both FMI
-#    versions (normal run, FMU states, bad inputs, random calls); then a representative
-#    fmpy-driven pytest subset against the sanitizer FMUs, with libasan preloaded into Python;
+#    versions (normal run, FMU states, bad inputs, random calls; also the imm and adaptive
+#    modes), the 10^7-step Kalman soak; then a representative fmpy-driven pytest subset against
+#    the sanitizer FMUs, with libasan preloaded into Python;
 # 3. valgrind memcheck: the harness on the plain build (every leak kind is an error), and a short
 #    fmpy-driven run (cosim-like steps with bad inputs and FMU states).
 #
@@ -61,6 +62,22 @@ for version in 2 3; do
     fi
 done
 
+for mode in 6 7; do          # the Kalman modes with the largest state: imm, adaptive
+    if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1" \
+        "$work/asan/fmu_harness" 3 "$work/asan/x3" 2000 "$mode" 2000 >/dev/null; then
+        echo "FMI 3, mode $mode: no sanitizer error, no leak"
+    else
+        fail "harness FMI 3 mode $mode under the sanitizers"
+    fi
+done
+
+say "Kalman soak (10^7 steps per mode and noise level) under ASan + UBSan"
+if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1" "$work/asan/kalman_soak" 10000000 | tail -1; then
+    echo "kalman_soak: no sanitizer error, every covariance symmetric and positive definite"
+else
+    fail "kalman_soak under the sanitizers"
+fi
+
 # first frame outside libc and the runtimes in RISController.so -> our record
 ours_in_lsan_log() {
     awk '
@@ -86,6 +103,7 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
     "$python" -m pytest -q -p no:cacheprovider --rootdir "$root" \
         "$root/tests/fmu/test_fmu_reliability.py" "$root/tests/fmu/test_fmu_behaviour.py" \
         "$root/tests/fmu/test_fmu_properties.py" "$root/tests/fmu/test_fmu_vectors.py" \
+        "$root/tests/fmu/test_fmu_kalman.py::test_fmu_state_carries_the_whole_filter" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps"; then
     echo "pytest subset passed (an ASan / UBSan error would have aborted it)"

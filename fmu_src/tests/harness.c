@@ -174,7 +174,7 @@ static double checksum(const double out[], size_t n) {
 }
 
 static double run(Harness *h, long from, long to, double *trace) {
-    double out[4 + MAX_CELLS];
+    double out[4 + HARNESS_CELLS];
     double sum = 0.0;
     for (long k = from; k < to; k++) {
         CHECK(step(h, k, out) == 0, "step %ld failed", k);

@@ -20,7 +20,7 @@
 #include "symbol.h"
 
 #define GUID INSTANTIATION_TOKEN
-#define MAX_CELLS 900
+#define HARNESS_CELLS 900     /* FMI2_M * FMI2_N */
 #define T_STEP 1e-3
 
 typedef struct {
@@ -34,7 +34,7 @@ typedef struct {
     Function *set, *get, *doStep;  /* cached for the step loop */
     void *instance;
     size_t cells;
-    unsigned int outVr[4 + MAX_CELLS];
+    unsigned int outVr[4 + HARNESS_CELLS];
     size_t nOutVr;
 } Harness;
 

@@ -7,8 +7,9 @@ from scipy.linalg import expm
 
 from ris_predictive_control.controller import kalman
 from ris_predictive_control.controller.kalman import (KALMAN_MODES, KalmanOptions,
-                                                      KalmanPredictor, predict_run,
-                                                      process_noise, transition)
+                                                      KalmanPredictor, predict_run)
+from ris_predictive_control.controller.kalman_filter import (MEASUREMENT, process_noise,
+                                                             transition)
 
 T, T_M, T_D_HAT = 1e-3, 0.1, 0.02
 
@@ -70,7 +71,7 @@ def test_model_matrices():
     h1, h2 = 0.07, 0.11
     np.testing.assert_allclose(transition(h1) @ transition(h2), transition(h1 + h2), atol=1e-15)
     x = np.arange(9.0)
-    np.testing.assert_allclose(kalman.MEASUREMENT @ transition(0.3) @ x,
+    np.testing.assert_allclose(MEASUREMENT @ transition(0.3) @ x,
                                kalman.extrapolate_state(x, 0.3), atol=1e-12)
     for model, n, density in (("ca", 3, 7.0), ("cv", 2, 3.0)):
         A = np.diag(np.ones(n - 1), 1)            # continuous-time chain of integrators
@@ -135,7 +136,7 @@ def test_imm_is_filterpy_and_picks_the_right_model():
     kp = KalmanPredictor("imm", T_M, T_D_HAT, 0.05)
     for t, y in zip(*fixes(line, rng, 40, sigma=0.05)):
         kp.update(y, t)
-    assert isinstance(kp._imm, IMMEstimator)
+    assert isinstance(kp._mixer._imm, IMMEstimator)
     assert kp.weights.sum() == pytest.approx(1.0) and kp.weights[0] > 0.5     # CV
     kp = KalmanPredictor("imm", T_M, T_D_HAT, 0.02)
     for t, y in zip(*fixes(constant_acceleration(a=(8.0, -6.0, 0.0)), rng, 40, sigma=0.02)):
@@ -182,3 +183,46 @@ def test_reference_engines_agree_on_kalman_modes():
     vec, blocks = simulate(sc, modes), simulate(sc, modes, engine="blocks")
     for m in modes:
         np.testing.assert_allclose(blocks.power_dbm[m], vec.power_dbm[m], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("mode, model", [("kf-cv", "cv"), ("kf-ca", "ca")])
+def test_r_hat_std_is_calibrated_on_the_filter_s_own_model(mode, model):
+    """Motion drawn from the filter's own model and prior (white-noise acceleration or jerk of
+    the filter's density, the first state from the prior, noise sigma_n): the prediction error
+    T_A after the newest fix has the standard deviation r_hat_std (within 6 %, about 5 standard
+    errors of a standard deviation from 3 x 1500 samples)."""
+    from ris_predictive_control.controller.kalman_filter import process_noise, transition
+    rng = np.random.default_rng(12)
+    sigma, T_A, n_fix, samples = 0.3, 0.5, 8, 1500
+    opts = KalmanOptions()
+    density = kalman.densities(T_M, opts)[0 if model == "cv" else 1]
+    F, Q = transition(T_M, model), process_noise(T_M, density, model)
+    F_a, Q_a = transition(T_A, model), process_noise(T_A, density, model)
+    errors, stds = [], []
+    for _ in range(samples):
+        x = np.concatenate([rng.standard_normal(3) * 5.0, rng.standard_normal(3) * opts.v_prior,
+                            rng.standard_normal(3) * (opts.a_prior if model == "ca" else 0.0)])
+        kp = KalmanPredictor(mode, T_M, 0.0, sigma)
+        for q in range(n_fix):
+            if q:
+                x = F @ x + rng.multivariate_normal(np.zeros(9), Q)
+            kp.update(x[:3] + sigma * rng.standard_normal(3), q * T_M)
+        truth = F_a @ x + rng.multivariate_normal(np.zeros(9), Q_a)
+        errors.append(kp.position_after(T_A) - truth[:3])
+        stds.append(kp.std_after(T_A))
+    errors, stds = np.array(errors), np.array(stds)
+    assert np.ptp(stds) < 1e-9                       # the same on every axis and sample
+    assert np.std(errors) == pytest.approx(stds[0, 0], rel=0.06)
+
+
+def test_r_hat_std_of_a_bank_includes_the_spread_of_its_members():
+    rng = np.random.default_rng(2)
+    fix_t, fix_y = fixes(constant_acceleration(a=(6.0, -3.0, 0.0)), rng, 15, sigma=0.05)
+    for mode in ("imm", "adaptive"):
+        kp = KalmanPredictor(mode, T_M, T_D_HAT, 0.05)
+        for t, y in zip(fix_t, fix_y):
+            kp.update(y, t)
+        members = [f.position_moments(0.1) for f in kp._filters]
+        inside = np.sqrt(sum(w * v for w, (_, v) in zip(kp.weights, members)))
+        std = kp.std_after(0.1)
+        assert np.all(std >= inside) and np.all(np.isfinite(std))

@@ -132,3 +132,46 @@ def test_naive_holds_the_fix():
 def test_bad_input_is_rejected(call):
     with pytest.raises((ValueError, RuntimeError)):
         call()
+
+
+@pytest.mark.parametrize("mode", ["ops", "opa"])
+@pytest.mark.parametrize("alpha", [0.0, 0.2, 1.2])
+def test_r_hat_std_is_sigma_n_times_the_closed_form_noise_gain(mode, alpha):
+    """Regular fixes: the FIR taps of docs/studies.md (delay_analysis.noise_gain_closed_form)."""
+    from ris_predictive_control.cosim.delay_analysis import noise_gain_closed_form
+    op = ObserverPredictor(mode, 0.1, 0.0, sigma_n=0.3)
+    for q in range(4):
+        op.update([1.0 * q, 2.0, -q * q], 0.1 * q)
+    std = op.std_after(alpha * 0.1)
+    assert std == pytest.approx(np.full(3, 0.3 * noise_gain_closed_form(mode, alpha)),
+                                rel=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["ops", "opa"])
+def test_noise_gain_matches_the_prediction_s_sensitivity_to_each_fix(mode):
+    """Irregular fixes: perturbing fix j by d moves the prediction by c_j d; the gain is
+    sqrt(sum c_j^2) (an independent finite-difference check of the unit-fix construction)."""
+    times = [0.0, 0.083, 0.21, 0.27]
+    fixes = np.array([[1.0, 2.0, 3.0], [2.0, 1.5, 3.1], [4.0, 1.0, 2.9], [5.5, 0.2, 3.0]])
+
+    def prediction(ys):
+        op = ObserverPredictor(mode, 0.1, 0.0)
+        for y, t in zip(ys, times):
+            op.update(y, t)
+        return op.position_after(0.13)[0], op
+
+    base, op = prediction(fixes)
+    c = []
+    for j in range(len(fixes)):
+        bumped = fixes.copy()
+        bumped[j, 0] += 1e-3
+        c.append((prediction(bumped)[0] - base) / 1e-3)
+    assert abs(c[0]) < 1e-9                            # the oldest fix is no longer used
+    assert op.noise_gain(0.13) == pytest.approx(np.sqrt(np.sum(np.square(c))), rel=1e-6)
+
+
+def test_naive_r_hat_std_grows_with_the_look_ahead():
+    op = ObserverPredictor("naive", 0.1, 0.02, sigma_n=0.4, v_prior=5.0)
+    op.update([1.0, 2.0, 3.0], 0.0)
+    op.predict(0.05)
+    np.testing.assert_array_equal(op.r_hat_std, np.full(3, np.sqrt(0.4 ** 2 + (5.0 * 0.07) ** 2)))

@@ -4,6 +4,7 @@ import json
 
 import pytest
 
+from ris_predictive_control.controller.observer import MODE_NUMBERS
 from ris_predictive_control.cosim.bench import BENCH_BINARY, SIZES
 from ris_predictive_control.cosim.cli import main
 
@@ -18,11 +19,14 @@ def test_bench_quick_reports_every_item(capsys):
         assert r["fmpy_us"] > 0 and r["fmpy_rss_kib_per_instance"] is not None
         if BENCH_BINARY.exists():
             assert r["c_us"] > 0
-    if BENCH_BINARY.exists():       # 6 doubles per cell and the 4096-bin LUT, ~1 KiB fixed
-        for r in rows:
+    if BENCH_BINARY.exists():
+        assert [r["mode"] for r in results["modes"]] == list(MODE_NUMBERS)
+        assert all(r["plain_us"] > 0 and r["fix_us"] > 0 for r in results["modes"])
+    if BENCH_BINARY.exists():       # 6 doubles per cell, the 4096-bin LUT and the instance
+        for r in rows:              # (~5 KiB, 4 KiB of it the Kalman modes' filter state)
             cells = r["M"] * r["N"]
             assert 48 * cells + 32768 <= r["fmu_heap_kib_per_instance"] * 1024 \
-                <= 48 * cells + 32768 + 8192
+                <= 48 * cells + 32768 + 12288
     assert [p["M"] for p in results["peer"]] == [M for M, _ in SIZES]
     assert all(p["pythonfmu_us"] > 0 and p["ratio"] > 0 for p in results["peer"])
     assert results["fmpy_floor_us"] > 0

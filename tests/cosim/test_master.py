@@ -1,12 +1,15 @@
 """The fmpy master (engine ``fmu``): controller FMUs (FMI 2 and 3) in the loop equal the
-reference engine; modes the FMU lacks run in the Python controller in the same loop."""
+reference engine, for every mode; modes an FMU lacks run in the Python controller in the same
+loop."""
 
 import json
 
 import numpy as np
 import pytest
 
+from ris_predictive_control.controller import kalman
 from ris_predictive_control.controller.fmu import fmu_path
+from ris_predictive_control.cosim.engines import fmu as fmu_engine
 from ris_predictive_control.cosim.cli import main
 from ris_predictive_control.cosim.run import simulate
 from ris_predictive_control.cosim.scenarios import available_scenarios, load_scenario
@@ -47,14 +50,46 @@ def test_fmu_engine_with_jitter_dropouts_and_realizations():
         np.testing.assert_allclose(fmu.power_dbm[m], ref.power_dbm[m], rtol=0, atol=1e-9)
 
 
-def test_modes_the_fmu_lacks_run_in_the_python_controller(capsys):
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_kalman_modes_run_in_the_fmu_and_every_engine_agrees(fmi):
+    """The Kalman modes in the FMU (sigma_n and the Kalman options set as its parameters)
+    equal the reference and batch engines to 1e-9 dB, with irregular fixes, two realizations
+    and a non-default option in force."""
+    _fmu_or_skip(fmi)
+    modes = ["ideal", "ops", "kf-cv", "kf-ca", "imm", "adaptive"]
+    sc = load_scenario("ue1", profile="paper-fit", duration=0.8, sigma_n=0.5, jitter=0.02,
+                       dropout=0.2, realizations=2, seed=5)
+    with kalman.options(q_scale=3.0, forget=0.7):
+        fmu = simulate(sc, modes, "fmu", fmi_version=fmi)
+        ref, batch = simulate(sc, modes), simulate(sc, modes, "batch")
+    assert set(fmu.extra["engines"].values()) == {"fmu"}
+    for m in modes[1:]:
+        for window in ("whole", "settled"):
+            for other in (ref, batch):
+                assert fmu.losses_db[m][window] == pytest.approx(other.losses_db[m][window],
+                                                                 abs=1e-9)
+        np.testing.assert_allclose(fmu.r_hat[m], ref.r_hat[m], rtol=0, atol=1e-9)
+    default = simulate(sc, ["ideal", "imm"], "fmu", fmi_version=fmi)
+    assert default.losses_db["imm"]["whole"] != fmu.losses_db["imm"]["whole"]  # options reached it
+
+
+def test_modes_an_fmu_lacks_run_in_the_python_controller(monkeypatch):
+    """An FMU without the Kalman modes (an older build): they run in the Python controller."""
     _fmu_or_skip(2)
+    monkeypatch.setattr(fmu_engine, "fmu_modes", lambda model: ("naive", "ops", "opa"))
     sc = load_scenario("ue1", profile="paper-fit", duration=0.4, sigma_n=0.2, seed=2)
     fmu = simulate(sc, ["naive", "kf-cv"], "fmu")
     assert fmu.extra["engines"] == {"naive": "fmu", "kf-cv": "python"}
     ref = simulate(sc, ["naive", "kf-cv"])
     for m in ("naive", "kf-cv"):
         assert fmu.losses_db[m]["whole"] == pytest.approx(ref.losses_db[m]["whole"], abs=1e-9)
+
+
+def test_adaptive_with_other_ladders_is_refused_by_the_fmu_engine():
+    _fmu_or_skip(2)
+    sc = load_scenario("ue1", duration=0.2)
+    with kalman.options(cv_ladder=(1.0, 2.0)), pytest.raises(ValueError, match="ladders"):
+        simulate(sc, ["adaptive"], "fmu")
 
 
 def test_cli_fmu_engine_reports_the_paper_number(tmp_path, capsys):

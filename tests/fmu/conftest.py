@@ -25,7 +25,8 @@ from ris_predictive_control.controller.lut import PhaseLUT
 from ris_predictive_control.controller.observer import MODE_NUMBERS
 from ris_predictive_control.controller.predictor import latest_fix
 from ris_predictive_control.controller.ris_controller import RISController
-from ris_predictive_control.physics.constants import HORIZON
+from ris_predictive_control.controller.kalman import OPTION_NAMES
+from ris_predictive_control.physics.constants import HORIZON, OUTLIER_GATE
 
 MODE_VALUES = MODE_NUMBERS
 BOUNDARY_TOL = 1e-12     # rad: a reference phase this close to a LUT bin edge may take either bin
@@ -191,9 +192,9 @@ class Controller:
         if "mode" in p:
             setter = self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger
             setter(self.x.refs("mode"), [MODE_VALUES[p["mode"]]])
-        for name in ("t_d_hat", "T_M", "f", "horizon", "outlier_gate"):
+        for name in ("t_d_hat", "T_M", "f", "horizon", "outlier_gate", "sigma_n") + OPTION_NAMES:
             if name in p:
-                self.set_real(name, [float(p[name])])
+                self.set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
         for name in ("r_tx", "ris_normal", "ris_axis_m", "ris_axis_n"):
             if name in p:
                 self.set_real(name, [float(x) for x in p[name]])
@@ -214,10 +215,11 @@ class Controller:
 
     def _prepare_buffers(self):
         size = self.M * self.N
-        names = [("r_hat", 3), ("v_hat", 3), ("a_hat", 3), ("T_A", 1), ("V", size)]
+        names = [("r_hat", 3), ("v_hat", 3), ("a_hat", 3), ("T_A", 1), ("r_hat_std", 3),
+                 ("V", size)]
         vrs = sum((self.x.refs(n, c) for n, c in names), [])
         self._out_vr = np.ascontiguousarray(vrs, dtype=np.uint32)
-        self._out = np.zeros(10 + size)
+        self._out = np.zeros(13 + size)
         self._in_vr = np.ascontiguousarray(self.x.refs("y", 3) + self.x.refs("y_time", 1),
                                            dtype=np.uint32)
         self._in = np.zeros(4)
@@ -236,10 +238,12 @@ class Controller:
         self._call("fmi3SetFloat64" if self.fmi3 else "fmi2SetReal", self._in_vr, self._in)
 
     def outputs(self):
-        """dict r_hat (3,), v_hat (3,), a_hat (3,), T_A (float), V (M*N,) at the current time."""
+        """dict r_hat (3,), v_hat (3,), a_hat (3,), T_A (float), r_hat_std (3,), V (M*N,) at the
+        current time."""
         self._call("fmi3GetFloat64" if self.fmi3 else "fmi2GetReal", self._out_vr, self._out)
         o = self._out.copy()
-        return {"r_hat": o[0:3], "v_hat": o[3:6], "a_hat": o[6:9], "T_A": o[9], "V": o[10:]}
+        return {"r_hat": o[0:3], "v_hat": o[3:6], "a_hat": o[6:9], "T_A": o[9],
+                "r_hat_std": o[10:13], "V": o[13:]}
 
     def valid(self):
         """The Boolean output ``valid`` at the current time."""
@@ -256,8 +260,9 @@ class Controller:
         step_t = np.asarray(step_t, float)
         K = len(step_t)
         out = {"r_hat": np.empty((K, 3)), "v_hat": np.empty((K, 3)), "a_hat": np.empty((K, 3)),
-               "T_A": np.empty(K), "V": np.empty((K, self.M * self.N)),
-               "valid": np.empty(K, bool), "status": np.empty(K, int)}
+               "T_A": np.empty(K), "r_hat_std": np.empty((K, 3)),
+               "V": np.empty((K, self.M * self.N)), "valid": np.empty(K, bool),
+               "status": np.empty(K, int)}
         h = np.append(np.diff(step_t), 1e-3)
         for k in range(K):
             self.set_fix(in_y[k], in_t[k])
@@ -265,7 +270,7 @@ class Controller:
                                           self._out_vr, self._out)
             o = self._out
             out["r_hat"][k], out["v_hat"][k], out["a_hat"][k] = o[0:3], o[3:6], o[6:9]
-            out["T_A"][k], out["V"][k] = o[9], o[10:]
+            out["T_A"][k], out["r_hat_std"][k], out["V"][k] = o[9], o[10:13], o[13:]
             out["valid"][k] = self.valid()
             self.step(step_t[k], h[k])
         return out
@@ -275,15 +280,15 @@ class Controller:
 
         ``read`` (bool array, shape (K,)) selects the steps whose outputs are read (all by
         default). The step sizes are chosen so that the FMU's time is exactly ``step_t[k]``.
-        Returns dict of arrays r_hat, v_hat, a_hat (K, 3), T_A (K,), V (K, M*N) (NaN rows where
-        not read).
+        Returns dict of arrays r_hat, v_hat, a_hat, r_hat_std (K, 3), T_A (K,), V (K, M*N) (NaN
+        rows where not read).
         """
         step_t = np.asarray(step_t, float)
         K = len(step_t)
         idx = latest_fix(fix_t, step_t)
         out = {"r_hat": np.full((K, 3), np.nan), "v_hat": np.full((K, 3), np.nan),
                "a_hat": np.full((K, 3), np.nan), "T_A": np.full(K, np.nan),
-               "V": np.full((K, self.M * self.N), np.nan)}
+               "r_hat_std": np.full((K, 3), np.nan), "V": np.full((K, self.M * self.N), np.nan)}
         h = np.diff(step_t)
         h = np.append(h, h[-1] if len(h) else 1e-3)
         for k in range(K):
@@ -323,14 +328,16 @@ def controller(extracted):
 
 
 def reference_run(mode, fix_t, fix_y, step_t, T_M=0.1, t_d_hat=0.02, r_tx=(100.0, -100.0, 0.0),
-                  horizon=HORIZON, M=30, N=30):
+                  horizon=HORIZON, M=30, N=30, sigma_n=0.0, outlier_gate=OUTLIER_GATE):
     """The Python controller driven as the FMU is (the newest fix set at every step): r_hat,
-    v_hat, a_hat (K, 3), T_A (K,), V (K, M*N) and valid (K,)."""
-    c = RISController(mode, T_M, t_d_hat, M, N, r_tx=r_tx, horizon=horizon)
+    v_hat, a_hat, r_hat_std (K, 3), T_A (K,), V (K, M*N) and valid (K,)."""
+    c = RISController(mode, T_M, t_d_hat, M, N, r_tx=r_tx, horizon=horizon, sigma_n=sigma_n,
+                      outlier_gate=outlier_gate)
     idx = latest_fix(fix_t, step_t)
     K = len(step_t)
     out = {"r_hat": np.empty((K, 3)), "v_hat": np.empty((K, 3)), "a_hat": np.empty((K, 3)),
-           "T_A": np.empty(K), "V": np.empty((K, M * N)), "valid": np.empty(K, bool)}
+           "T_A": np.empty(K), "r_hat_std": np.empty((K, 3)), "V": np.empty((K, M * N)),
+           "valid": np.empty(K, bool)}
     for k in range(K):
         c.step(step_t[k], fix_y[idx[k]], fix_t[idx[k]])
         for key in out:

@@ -1,7 +1,7 @@
 """The fmpy-free C harness (fmu_src/tests/harness.c, badinputs.c, vectors.c) drives both FMUs
 through dlopen: state round trip, error paths, bad inputs, random calls, the shared test vectors
-the FMUs ship and, where valgrind is
-installed, a memory check (the sanitizer build is fmu_src/tests/check_memory.sh)."""
+the FMUs ship and, where valgrind is installed, a memory check (the sanitizer build is
+fmu_src/tests/check_memory.sh). kalman_soak.c runs the Kalman modes' sources for 10^7 steps."""
 
 import shutil
 import subprocess
@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 SOURCE = Path(__file__).resolve().parents[2] / "fmu_src"
+VECTORS = Path(__file__).resolve().parents[1] / "vectors"
 VERSIONS = (2, 3)
 
 
@@ -34,7 +35,35 @@ def test_harness(version, harness, extracted):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "all checks passed" in result.stdout
-    assert "test vectors: 10 cases" in result.stdout and "0 steps differ" in result.stdout
+    cases = len(list(VECTORS.glob("*.csv")))
+    assert f"test vectors: {cases} cases" in result.stdout and " 0 steps differ" in result.stdout
+
+
+@pytest.fixture(scope="module")
+def soak(tmp_path_factory):
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if not compiler:
+        pytest.skip("needs a C compiler")
+    model = SOURCE / "RISController"
+    exe = tmp_path_factory.mktemp("soak") / "kalman_soak"
+    sources = [SOURCE / "tests" / "kalman_soak.c"] + [model / f"{name}.c" for name in (
+        "kalman", "kalman_filter", "imm", "adaptive", "predictor", "observer")]
+    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+                    "-ffp-contract=off", "-I", str(model), "-o", str(exe), *map(str, sources),
+                    "-lm"], check=True, capture_output=True)
+    return exe
+
+
+def test_kalman_covariances_over_ten_million_steps(soak):
+    """kf-cv, kf-ca, imm and adaptive, 10^7 control steps each at sigma_n = 0.01, 1 and 100 m,
+    a fix every 100 steps: every covariance symmetric (1e-12 relative) and positive definite
+    after every fix, r_hat and r_hat_std finite at every step."""
+    result = subprocess.run([str(soak), "10000000"], capture_output=True, text=True,
+                            timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    lines = [line for line in result.stdout.splitlines() if line.startswith("mode ")]
+    assert len(lines) == 12 and all("10000000 steps, 100000 fixes" in line and
+                                    line.endswith(" 0 failures") for line in lines), lines
 
 
 @pytest.mark.skipif(not shutil.which("valgrind"), reason="valgrind is not installed")

@@ -36,12 +36,15 @@ from ris_predictive_control.controller.ris_controller import RISController
 OK, WARNING, ERROR = 0, 1, 3
 EPS = sys.float_info.epsilon
 NAN, INF = float("nan"), float("inf")
-MODES = {1: "naive", 2: "ops", 3: "opa"}
+MODES = dict(enumerate(("naive", "ops", "opa", "kf-cv", "kf-ca", "imm", "adaptive"), start=1))
+EXACT = (1, 2, 3)        # modes whose outputs equal the Python controller's bit for bit
+KALMAN_RTOL = 1e-6       # the Kalman modes under adversarial fixes (see Machine.read)
 TARGET = int(os.environ.get("RIS_FUZZ_STEPS", "10000"))
 VR = {"mode": 1, "t_d_hat": 2, "T_M": 3, "M": 4, "N": 5, "y_time": 8, "T_A": 9, "y": 22,
       "r_hat": 25, "v_hat": 28, "a_hat": 31, "horizon": 34, "outlier_gate": 35, "valid": 36,
-      "V": 100}
-DEFAULTS = {"mode": 3, "t_d_hat": 0.02, "T_M": 0.1, "horizon": 1.0, "outlier_gate": 1e4}
+      "r_hat_std": 37, "sigma_n": 40, "V": 100}
+DEFAULTS = {"mode": 3, "t_d_hat": 0.02, "T_M": 0.1, "horizon": 1.0, "outlier_gate": 1e4,
+            "sigma_n": 0.0}
 STATES = ("Instantiated", "ConfigurationMode", "InitializationMode", "StepMode", "Terminated")
 
 
@@ -73,7 +76,7 @@ class Oracle:
         p = self.params
         self.controller = RISController(MODES[p["mode"]], p["T_M"], p["t_d_hat"], self.M,
                                         self.N, horizon=p["horizon"],
-                                        outlier_gate=p["outlier_gate"])
+                                        outlier_gate=p["outlier_gate"], sigma_n=p["sigma_n"])
 
     # life cycle ---------------------------------------------------------------------------
 
@@ -122,8 +125,6 @@ class Oracle:
             if status == ERROR:
                 return ERROR
         c, p = self.controller, self.params
-        if c.mode != MODES[p["mode"]]:     # mode set again in Initialization Mode: the FMU
-            c.mode = c.estimator.mode = c.estimator.observer.mode = MODES[p["mode"]]   # reads it
         c.t_d_hat, c.horizon, c.outlier_gate = p["t_d_hat"], p["horizon"], p["outlier_gate"]
         if self.inputs_set:
             c.step(self.time, self.inputs[:3], self.inputs[3])
@@ -198,8 +199,9 @@ class Driver:
 
 def output_refs(fmi3, cells):
     if fmi3:
-        return [VR["r_hat"], VR["v_hat"], VR["a_hat"], VR["T_A"], VR["V"]]
-    return (list(range(25, 34)) + [VR["T_A"]] + list(range(100, 100 + cells)))
+        return [VR["r_hat"], VR["v_hat"], VR["a_hat"], VR["T_A"], VR["r_hat_std"], VR["V"]]
+    return (list(range(25, 34)) + [VR["T_A"]] + list(range(37, 40))
+            + list(range(100, 100 + cells)))
 
 
 class Machine(RuleBasedStateMachine):
@@ -250,22 +252,38 @@ class Machine(RuleBasedStateMachine):
             return
         cells = self.cells()
         expected = self.o.evaluate()
-        status, out = self.d.get_real(output_refs(self.fmi3, cells), 10 + cells)
+        status, out = self.d.get_real(output_refs(self.fmi3, cells), 13 + cells)
         self.expect(status, expected, what)
         if expected == ERROR:
             return
         status, valid = self.d.get_valid()
         self.expect(status, OK, what + ": valid")
         assert np.isfinite(out).all(), what
-        r_hat, v_hat, a_hat, T_A, V = out[0:3], out[3:6], out[6:9], out[9], out[10:]
-        assert (np.abs(r_hat) <= 1e6).all()
+        r_hat, v_hat, a_hat, T_A, std, V = (out[0:3], out[3:6], out[6:9], out[9], out[10:13],
+                                            out[13:])
+        assert (np.abs(r_hat) <= 1e6).all() and (std >= 0).all()
         c = self.o.controller
         assert valid == c.valid, (what, valid, c.valid)
-        np.testing.assert_array_equal(r_hat, c.r_hat, err_msg=what)
         assert T_A == c.T_A, (what, T_A, c.T_A)
-        np.testing.assert_array_equal(v_hat, c.v_hat, err_msg=what)
-        np.testing.assert_array_equal(a_hat, c.a_hat, err_msg=what)
-        np.testing.assert_array_equal(V, c.V, err_msg=what)        # bit for bit
+        if self.o.params["mode"] in EXACT:
+            for got, ref in ((r_hat, c.r_hat), (v_hat, c.v_hat), (a_hat, c.a_hat),
+                             (std, c.r_hat_std), (V, c.V)):
+                np.testing.assert_array_equal(got, ref, err_msg=what)      # bit for bit
+            return
+        # The fuzz feeds the filters fixes 1 ms apart with jumps of up to 900 km at sigma_n = 0,
+        # where they amplify rounding ~1e7-fold: two implementations whose matrix products round
+        # differently agree to ~1e-8 relative there (realistic runs to 1e-9 m:
+        # test_fmu_kalman.py). So r_hat is compared relatively, and V with the FMU's own r_hat.
+        self.stats["kalman reads"] += 1
+        for got, ref in ((r_hat, c.r_hat), (v_hat, c.v_hat), (a_hat, c.a_hat),
+                         (std, c.r_hat_std)):
+            np.testing.assert_allclose(got, ref, rtol=KALMAN_RTOL, atol=1e-9, err_msg=what)
+            scale = np.maximum(np.abs(ref), 1.0)
+            self.stats["kalman worst rel"] = max(self.stats.get("kalman worst rel", 0.0),
+                                                 float(np.max(np.abs(got - ref) / scale)))
+        if not np.array_equal(V, c.V):       # the fallback and a held setting are equal
+            geometry = self.check.reference_geometry(M=self.o.M, N=self.o.N)
+            self.check.check_voltages(V[None], r_hat[None], c.lut, geometry, (100, -100, 0))
 
     def free_state(self, handle):
         name = "fmi3FreeFMUState" if self.fmi3 else "fmi2FreeFMUstate"
@@ -283,7 +301,9 @@ class Machine(RuleBasedStateMachine):
         for name, values in (("t_d_hat", [0.0, 0.02, 0.05]), ("horizon", [0.3, 1.0, 2.0]),
                              ("outlier_gate", [0.0, 5.0, 1e4])):
             self.set_parameter(name, data.draw(st.sampled_from(values)))
-        self.set_mode(data.draw(st.sampled_from([1, 2, 3])))
+        for name, values in (("sigma_n", [0.0, 0.1, 2.0]),):
+            self.set_parameter(name, data.draw(st.sampled_from(values)))
+        self.set_mode(data.draw(st.sampled_from(list(MODES))))
         self.enter_initialization(data.draw(st.sampled_from([0.0, 2.5])))
         self.exit_initialization()
 
@@ -338,14 +358,14 @@ class Machine(RuleBasedStateMachine):
 
     # rules: parameters -----------------------------------------------------------------------
 
-    @rule(name=st.sampled_from(["t_d_hat", "horizon", "outlier_gate", "T_M"]),
+    @rule(name=st.sampled_from(["t_d_hat", "horizon", "outlier_gate", "T_M", "sigma_n"]),
           value=st.sampled_from([0.0, 0.01, 0.02, 0.05, 0.1, 0.3, 1.0, 2.0, 5.0, 1e4, -1.0, NAN,
                                  INF]))
     def set_parameter(self, name, value):
-        fixed = name == "T_M"
+        fixed = name in ("T_M", "sigma_n")
         states = ("Instantiated", "InitializationMode") + (() if fixed else ("StepMode",))
         in_range = {"t_d_hat": value >= 0, "horizon": value > 0, "outlier_gate": value >= 0,
-                    "T_M": True}[name] and math.isfinite(value)
+                    "T_M": True, "sigma_n": value >= 0}[name] and math.isfinite(value)
         ok = self.allowed(states) and in_range
         self.expect(self.d.set_real([VR[name]], [value]), OK if ok else ERROR, f"set {name}")
         if ok:
@@ -354,13 +374,13 @@ class Machine(RuleBasedStateMachine):
             if fixed:
                 self.o.configured = False
 
-    @rule(mode=st.sampled_from([1, 2, 3, 0, 4]))
+    @rule(mode=st.sampled_from(list(MODES) + [0, 8]))
     def set_mode(self, mode):
-        ok = self.allowed(("Instantiated", "InitializationMode")) and 1 <= mode <= 3
+        ok = self.allowed(("Instantiated", "InitializationMode")) and mode in MODES
         self.expect(self.d.set_int(VR["mode"], mode), OK if ok else ERROR, "set mode")
         if ok:
             self.o.params["mode"] = mode
-            self.o.dirty = True
+            self.o.dirty, self.o.configured = True, False     # a new mode starts a new run
 
     @rule()
     def set_valid(self):
@@ -503,7 +523,8 @@ class Machine(RuleBasedStateMachine):
 
 
 
-STAT_KEYS = ("examples", "steps", "calls", "errors", "warnings", "capped")
+STAT_KEYS = ("examples", "steps", "calls", "errors", "warnings", "capped", "kalman reads",
+             "kalman worst rel")
 
 
 def run_machine(version, extracted, check, stats):
@@ -531,17 +552,20 @@ FLIPS = st.lists(st.tuples(st.floats(0, 1, exclude_max=True), st.integers(0, 7))
                  max_size=4)
 
 
+@pytest.mark.parametrize("mode", (3, 6, 7))
 @pytest.mark.parametrize("version", (2, 3))
-def test_corrupt_serialized_states(version, extracted, check):
-    """Bit flips and truncations of a serialized state (taken mid-run): DeserializeFMUState
-    rejects them with an Error, or the state it accepts restores into another instance whose
-    outputs stay finite and bounded."""
+def test_corrupt_serialized_states(version, mode, extracted, check):
+    """Bit flips and truncations of a serialized state (taken mid-run, OPA, IMM or the adaptive
+    bank): DeserializeFMUState rejects them with an Error, or the state it accepts restores into
+    another instance whose outputs stay finite and bounded."""
     machine = type("M", (Machine,), {"fmu": extracted(version), "check": check,
                                      "stats": dict.fromkeys(STAT_KEYS, 0)})()
     scratch = Driver(check, extracted(version), "scratch")
-    counts = check.FUZZ_STATS.setdefault(f"{version} states", {"corrupted": 0, "accepted": 0})
+    counts = check.FUZZ_STATS.setdefault(f"{version} states, mode {mode}",
+                                         {"corrupted": 0, "accepted": 0})
     try:
         m, d, fmi3 = machine, machine.d, machine.fmi3
+        m.set_mode(mode)
         m.enter_initialization(0.0)
         m.exit_initialization()
         for k in range(150):
@@ -578,7 +602,7 @@ def test_corrupt_serialized_states(version, extracted, check):
                 scratch.call("fmi3GetUInt64", (ctypes.c_uint32 * 2)(VR["M"], VR["N"]), 2, sizes,
                              2)
                 cells = sizes[0] * sizes[1]
-            status, out = scratch.get_real(output_refs(fmi3, cells), 10 + cells)
+            status, out = scratch.get_real(output_refs(fmi3, cells), 13 + cells)
             if status <= WARNING:
                 assert np.isfinite(out).all() and (np.abs(out[:3]) <= 1e6).all()
             m.free_state(restored)

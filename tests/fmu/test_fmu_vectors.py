@@ -1,7 +1,9 @@
 """The shared test vectors (tests/vectors/*.csv, written by the Python controller): both FMUs
-reproduce every step bit for bit - r_hat, T_A, valid, the Warning status of the evaluating call
-and the voltages V (their CRC-32) - on normal, irregular and bad-input fix sequences. The FMUs
-ship the same files as their reference output (``extra/``); that copy is checked too."""
+reproduce every step - for naive / OPS / OPA bit for bit (r_hat, r_hat_std, T_A, valid, the
+Warning status of the evaluating call and the voltages V, their CRC-32), for the Kalman modes
+r_hat and r_hat_std to 1e-9 and the rest exactly (V: tests/fmu/test_fmu_kalman.py) - on normal,
+irregular and bad-input fix sequences. The FMUs ship the same files as their reference output
+(``extra/``); that copy is checked too."""
 
 import importlib.util
 import zipfile
@@ -9,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from ris_predictive_control.controller.observer import MODE_NUMBERS
 
 VECTORS = Path(__file__).parents[1] / "vectors"
 _spec = importlib.util.spec_from_file_location("vectors", VECTORS / "generate.py")
@@ -22,18 +26,20 @@ EXTRA = "extra/io.github.ris-predictive-control/vectors/"
 def fmu_outputs(controller, version, params, rows):
     """Drive a controller FMU with a vector's inputs -> rows of the same columns."""
     c = controller(version, mode=params["mode"], T_M=params["T_M"], t_d_hat=params["t_d_hat"],
-                   horizon=params["horizon"], outlier_gate=params["outlier_gate"])
+                   horizon=params["horizon"], outlier_gate=params["outlier_gate"],
+                   sigma_n=params["sigma_n"])
     out = c.drive(rows[:, 1:4], rows[:, 4], rows[:, 0])
     got = rows.copy()
     got[:, 5:8], got[:, 8] = out["r_hat"], out["T_A"]
     got[:, 9], got[:, 10] = out["valid"], out["status"] == 1
     got[:, 11] = [vectors.v_checksum(V) for V in out["V"]]
+    got[:, 12:15] = out["r_hat_std"]
     return got
 
 
-def assert_rows_equal(got, expected, where):
+def assert_rows_equal(got, expected, mode, where):
     outputs = slice(COL["r_hat1"], None)
-    bad = np.flatnonzero(np.any(got[:, outputs] != expected[:, outputs], axis=1))
+    bad = vectors.differing_rows(got, expected, mode)
     if bad.size:
         k = bad[0]
         raise AssertionError(f"{where}: step {k} (t = {expected[k, 0]!r} s) differs: "
@@ -44,7 +50,8 @@ def assert_rows_equal(got, expected, where):
 def test_there_are_bad_input_vectors_for_every_mode():
     names = {f.stem for f in FILES}
     assert {"bad-inputs-naive", "bad-inputs-ops", "bad-inputs-opa", "held-prediction",
-            "degenerate"} <= names
+            "degenerate", "bad-inputs-kf-ca", "bad-inputs-adaptive"} <= names
+    assert {vectors.read_case(f)[0]["mode"] for f in FILES} == set(MODE_NUMBERS)
     for f in FILES:
         if f.stem.startswith("bad-inputs"):
             _, rows = vectors.read_case(f)
@@ -55,7 +62,7 @@ def test_there_are_bad_input_vectors_for_every_mode():
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
 def test_fmu_reproduces_the_vectors(path, version, controller):
     params, rows = vectors.read_case(path)
-    assert_rows_equal(fmu_outputs(controller, version, params, rows), rows,
+    assert_rows_equal(fmu_outputs(controller, version, params, rows), rows, params["mode"],
                       f"FMI {version}, {path.name}")
 
 

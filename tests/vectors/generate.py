@@ -1,14 +1,15 @@
 """Write the shared test vectors of the controller: fixes in; r_hat, T_A, valid, the warning
-flag and a checksum of V out, step by step, as the Python controller
+flag, a checksum of V and r_hat_std out, step by step, as the Python controller
 (:class:`ris_predictive_control.controller.ris_controller.RISController`) computes them.
 
 The same files are read by pytest (tests/fmu/test_fmu_vectors.py: the Python controller and
-both FMUs must reproduce them bit for bit) and by the C harness (fmu_src/tests/vectors.c), and
-ship inside the FMUs as their reference output (``extra/``). Format (docs/fmu.md):
+both FMUs must reproduce them, bit for bit for naive / OPS / OPA, r_hat and r_hat_std to 1e-9
+for the Kalman modes) and by the C harness (fmu_src/tests/vectors.c), and ship inside the FMUs
+as their reference output (``extra/``). Format (docs/fmu.md):
 
     # <description>
-    # parameters: mode=<naive|ops|opa> T_M=<s> t_d_hat=<s> horizon=<s> outlier_gate=<m>
-    time,y1,y2,y3,y_time,r_hat1,r_hat2,r_hat3,T_A,valid,warning,V_crc32
+    # parameters: mode=<mode> T_M=<s> t_d_hat=<s> horizon=<s> outlier_gate=<m> sigma_n=<m>
+    time,y1,y2,y3,y_time,r_hat1,r_hat2,r_hat3,T_A,valid,warning,V_crc32,r_hat_std1,...,3
 
 one row per control step: set y, y_time (at every step), read the outputs at ``time``, then
 doStep to the next row's time. Numbers are shortest round-trip decimals ("nan", "inf"
@@ -23,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ris_predictive_control.controller.kalman import KALMAN_MODES
 from ris_predictive_control.controller.predictor import latest_fix
 from ris_predictive_control.controller.ris_controller import RISController
 from ris_predictive_control.cosim.realization import draw, realization_seeds
@@ -31,8 +33,10 @@ from ris_predictive_control.cosim.scenarios import load_scenario
 HERE = Path(__file__).parent
 T = 1e-3
 COLUMNS = ("time", "y1", "y2", "y3", "y_time", "r_hat1", "r_hat2", "r_hat3", "T_A", "valid",
-           "warning", "V_crc32")
-PARAMETERS = ("mode", "T_M", "t_d_hat", "horizon", "outlier_gate")
+           "warning", "V_crc32", "r_hat_std1", "r_hat_std2", "r_hat_std3")
+PARAMETERS = ("mode", "T_M", "t_d_hat", "horizon", "outlier_gate", "sigma_n")
+EXACT_MODES = ("naive", "ops", "opa")     # bit for bit; the Kalman modes to TOLERANCE
+TOLERANCE = 1e-9                          # m, absolute and relative: r_hat and r_hat_std
 
 
 def v_checksum(V):
@@ -94,15 +98,28 @@ def bad_inputs(steps=1000):
 CASES = {
     # name: (description, parameters, inputs)
     "ue1-naive": ("UE1 paper-fit fixes, sigma_n = 0.1 m, naive",
-                  dict(mode="naive"), lambda: scenario_fixes(400)),
+                  dict(mode="naive", sigma_n=0.1), lambda: scenario_fixes(400)),
     "ue1-ops": ("UE1 paper-fit fixes, sigma_n = 0.1 m, OPS",
-                dict(mode="ops"), lambda: scenario_fixes(400)),
+                dict(mode="ops", sigma_n=0.1), lambda: scenario_fixes(400)),
     "ue1-opa": ("UE1 paper-fit fixes, sigma_n = 0.1 m, OPA",
-                dict(mode="opa"), lambda: scenario_fixes(400)),
+                dict(mode="opa", sigma_n=0.1), lambda: scenario_fixes(400)),
     "irregular-ops": ("UE1 with 20 ms jitter and 30 % dropouts (divided differences), OPS",
-                      dict(mode="ops"), lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
+                      dict(mode="ops", sigma_n=0.1),
+                      lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
     "irregular-opa": ("UE1 with 20 ms jitter and 30 % dropouts (divided differences), OPA",
-                      dict(mode="opa"), lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
+                      dict(mode="opa", sigma_n=0.1),
+                      lambda: scenario_fixes(700, jitter=0.02, dropout=0.3)),
+    **{f"ue1-{mode}": (f"UE1 paper-fit fixes, sigma_n = 0.1 m, {mode}",
+                       dict(mode=mode, sigma_n=0.1), lambda: scenario_fixes(400))
+       for mode in KALMAN_MODES},
+    **{f"irregular-{mode}": (f"UE1 with 20 ms jitter and 30 % dropouts, {mode}",
+                             dict(mode=mode, sigma_n=0.1),
+                             lambda: scenario_fixes(700, jitter=0.02, dropout=0.3))
+       for mode in ("imm", "adaptive")},
+    **{f"bad-inputs-{mode}": (f"every fix-screening rule, a capped look-ahead, a real jump, "
+                              f"{mode}", dict(mode=mode, horizon=0.35, outlier_gate=5.0,
+                                              sigma_n=0.05), bad_inputs)
+       for mode in ("kf-ca", "adaptive")},
     "bad-inputs-naive": ("every fix-screening rule, a capped look-ahead, a real jump, naive",
                          dict(mode="naive", horizon=0.35, outlier_gate=5.0), bad_inputs),
     "bad-inputs-ops": ("every fix-screening rule, a capped look-ahead, a real jump, OPS",
@@ -119,7 +136,7 @@ CASES = {
                        (0, [0.0, 0.0, 0.0], 0.0), (1, [1e6, 0.0, 0.0], 1e-290),
                        (2, [0.0, 0.0, 0.0], 2e-290)])),
 }
-DEFAULTS = dict(T_M=0.1, t_d_hat=0.02, horizon=1.0, outlier_gate=1e4)
+DEFAULTS = dict(T_M=0.1, t_d_hat=0.02, horizon=1.0, outlier_gate=1e4, sigma_n=0.0)
 
 
 def case_parameters(parameters):
@@ -132,12 +149,13 @@ def run_case(parameters, t, y, y_time):
     """The rows of a case as the Python controller computes them (tuples, COLUMNS order)."""
     p = case_parameters(parameters)
     c = RISController(p["mode"], p["T_M"], p["t_d_hat"], horizon=p["horizon"],
-                      outlier_gate=p["outlier_gate"])
+                      outlier_gate=p["outlier_gate"], sigma_n=p["sigma_n"])
     rows = []
     for k in range(len(t)):
         c.step(t[k], y[k], y_time[k])
         rows.append((float(t[k]), *map(float, y[k]), float(y_time[k]), *map(float, c.r_hat),
-                     float(c.T_A), int(c.valid), int(c.warning is not None), v_checksum(c.V)))
+                     float(c.T_A), int(c.valid), int(c.warning is not None), v_checksum(c.V),
+                     *map(float, c.r_hat_std)))
     return rows
 
 
@@ -162,6 +180,23 @@ def read_case(path):
         raise ValueError(f"{path}: expected the header {','.join(COLUMNS)}")
     rows = np.array([[float(x) for x in line.split(",")] for line in lines[3:]])
     return params, rows
+
+
+def differing_rows(got, expected, mode):
+    """Indices of the rows whose outputs differ beyond what the mode allows: naive / OPS / OPA
+    every output bit for bit; the Kalman modes r_hat and r_hat_std to TOLERANCE (absolute and
+    relative), T_A, valid and warning exactly, and V_crc32 not at all (a cell whose phase lies
+    on a LUT bin edge may take the other bin; tests/fmu/test_fmu_kalman.py checks V)."""
+    col = {name: i for i, name in enumerate(COLUMNS)}
+    outputs = [col[c] for c in COLUMNS[col["r_hat1"]:]]
+    if mode in EXACT_MODES:
+        return np.flatnonzero(np.any(got[:, outputs] != expected[:, outputs], axis=1))
+    close = [col[c] for c in ("r_hat1", "r_hat2", "r_hat3", "r_hat_std1", "r_hat_std2",
+                              "r_hat_std3")]
+    exact = [col[c] for c in ("T_A", "valid", "warning")]
+    far = ~np.isclose(got[:, close], expected[:, close], rtol=TOLERANCE, atol=TOLERANCE)
+    return np.flatnonzero(np.any(far, axis=1)
+                          | np.any(got[:, exact] != expected[:, exact], axis=1))
 
 
 def case_files():
