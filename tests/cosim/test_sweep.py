@@ -168,12 +168,13 @@ def test_series_are_recorded(tmp_path):
     assert K == pytest.approx(rec["losses_db"]["ops"]["whole"], rel=1e-9)
 
 
-def test_fmu_engine_runs_the_paper_modes_through_the_fmu(tmp_path):
-    study = study_from_data({**TINY, "axes": {"sigma_n": [0.3]}})
+def test_fmu_engine_runs_every_mode_through_the_fmu(tmp_path):
+    """A study's kalman.* options reach the FMU's parameters: a point with q_scale = 30 equals
+    the reference engine's point with it."""
+    study = study_from_data({**TINY, "axes": {"sigma_n": [0.3], "kalman.q_scale": [30.0]}})
     rec = run_sweep(study, tmp_path / "fmu", engine="fmu", workers=1).records[0]
     ref = run_sweep(study, tmp_path / "ref", workers=1).records[0]
-    assert rec["engines"] == {"naive": "fmu", "ops": "fmu", "kf-cv": "python",
-                              "adaptive": "python"}
+    assert rec["engines"] == {"naive": "fmu", "ops": "fmu", "kf-cv": "fmu", "adaptive": "fmu"}
     for m in study.modes:
         for w, value in ref["losses_db"][m].items():
             assert rec["losses_db"][m][w] == pytest.approx(value, abs=1e-9)
