@@ -4,10 +4,10 @@
 
 #include "imm.h"
 
-static void symmetrize9(double P[9][9]) {
+static void symmetrize(FullFilter *f) {
     for (int i = 0; i < 9; i++) {
         for (int j = i + 1; j < 9; j++) {
-            P[i][j] = P[j][i] = 0.5 * (P[i][j] + P[j][i]);
+            f->P[i][j] = f->P[j][i] = 0.5 * (f->P[i][j] + f->P[j][i]);
         }
     }
 }
@@ -35,7 +35,7 @@ static void predict(FullFilter *f, double h) {
             }
         }
     }
-    symmetrize9(f->P);
+    symmetrize(f);
 }
 
 /* the inverse of a positive definite 3 x 3 matrix (adjugate over determinant) */
@@ -90,7 +90,7 @@ static void update(FullFilter *f, const double y[3], double r) {
                          + r * ((K[i][0] * K[j][0] + K[i][1] * K[j][1]) + K[i][2] * K[j][2]);
         }
     }
-    symmetrize9(f->P);
+    symmetrize(f);
 }
 
 static void mixingProbabilities(Imm *imm) {

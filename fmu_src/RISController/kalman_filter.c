@@ -34,10 +34,10 @@ double positionNoise(MotionModel model, double density, double dt) {
     return density * (model == MotionCV ? dt3 / 3.0 : dt3 * dt * dt / 20.0);
 }
 
-static void symmetrize3(double P[3][3]) {
+static void symmetrize(MotionFilter *f) {
     for (int i = 0; i < 3; i++) {
         for (int j = i + 1; j < 3; j++) {
-            P[i][j] = P[j][i] = 0.5 * (P[i][j] + P[j][i]);
+            f->P[i][j] = f->P[j][i] = 0.5 * (f->P[i][j] + f->P[j][i]);
         }
     }
 }
@@ -78,7 +78,7 @@ static void predict(MotionFilter *f, double F1[3][3], double Q1[3][3]) {
                          + f->density * Q1[i][j];
         }
     }
-    symmetrize3(f->P);
+    symmetrize(f);
 }
 
 /* S = s I3: the Joseph form with K = k e1' (k = P1 e1 / s) per axis */
@@ -107,7 +107,7 @@ static void update(MotionFilter *f, const double y[3], double r) {
             f->P[i][j] = (AP[i][j] - AP[i][0] * k[j]) + r * k[i] * k[j];
         }
     }
-    symmetrize3(f->P);
+    symmetrize(f);
 }
 
 void motionFilterStep(MotionFilter *f, double F1[3][3], double Q1[3][3],
