@@ -7,25 +7,31 @@ from ..controller.fmu import fmu_path
 
 def interface_rows(model):
     """(name, causality, type, unit, start, description) per variable; FMI 2 array scalars such
-    as ``V[1,1]`` .. ``V[30,30]`` are folded into one row ``V[1..30,1..30]``."""
+    as ``V[1,1]`` .. ``V[30,30]`` are folded into one row ``V[1..30,1..30]`` whose start lists
+    every element's; an FMI 3 dimension set by a structural parameter is shown by its name
+    (``V[M,N]``)."""
     rows, seen = [], set()
+    by_vr = {v.valueReference: v.name for v in model.modelVariables}
     for v in model.modelVariables:
         name = v.name
+        start = "" if v.start is None else str(v.start)
         if "[" in name:
             base = name[:name.index("[")]
             if base in seen:
                 continue
             seen.add(base)
-            parts = [n[len(base) + 1:-1].split(",") for n in
-                     (w.name for w in model.modelVariables) if n.startswith(base + "[")]
+            elements = [w for w in model.modelVariables if w.name.startswith(base + "[")]
+            parts = [w.name[len(base) + 1:-1].split(",") for w in elements]
             dims = [max(int(p[i]) for p in parts) for i in range(len(parts[0]))]
             name = base + "[" + ",".join(f"1..{d}" for d in dims) + "]"
+            starts = [w.start for w in elements if w.start is not None]
+            start = " ".join(str(x) for x in starts) if len(starts) == len(elements) else ""
         elif getattr(v, "dimensions", None):
-            name += "[" + ",".join(str(d.start if d.start is not None else d.valueReference)
+            name += "[" + ",".join(str(d.start) if d.start is not None
+                                   else by_vr.get(d.valueReference, str(d.valueReference))
                                    for d in v.dimensions) + "]"
         unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
-        rows.append((name, v.causality, v.type, unit, "" if v.start is None else str(v.start),
-                     v.description or ""))
+        rows.append((name, v.causality, v.type, unit, start, v.description or ""))
     return rows
 
 

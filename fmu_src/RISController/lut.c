@@ -1,3 +1,7 @@
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L   /* stat() */
+#endif
+
 #include <ctype.h>
 #include <locale.h>
 #include <math.h>
@@ -6,9 +10,22 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <sys/stat.h>
+
 #include "constants.h"
 #include "lut.h"
 #include "phase.h"
+
+/* only a regular file is opened: a FIFO or a device would block or never end */
+static int isRegularFile(const char *path) {
+#if defined(_WIN32)
+    struct _stat st;
+    return _stat(path, &st) == 0 && (st.st_mode & _S_IFMT) == _S_IFREG;
+#else
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+#endif
+}
 
 #define LINE_SIZE 512
 
@@ -81,8 +98,13 @@ int lutRead(const char *path, double voltages[], size_t capacity, size_t *L, cha
     char what[LINE_SIZE + 96];
     size_t line = 0, count = 0;
     int header = 0;
-    FILE *file = fopen(path, "r");
+    FILE *file;
 
+    if (!isRegularFile(path)) {
+        return fail(NULL, message, messageSize, path, 0,
+                    "no such file, or not a regular file (a folder, a FIFO or a device)");
+    }
+    file = fopen(path, "r");
     if (!file) {
         return fail(NULL, message, messageSize, path, 0, "cannot open the file");
     }

@@ -7,7 +7,7 @@
 #include "cosimulation.h"
 
 #define FMU_STATE_MAGIC 0x52495346u
-#define FMU_STATE_FORMAT 2u
+#define FMU_STATE_FORMAT 3u   /* 3: the FMI version in the header, no trailing bytes */
 #define LOG_BUFFER_SIZE 2048
 
 typedef struct {
@@ -419,8 +419,9 @@ bool readBytes(ByteStream *stream, void *data, size_t size) {
     return true;
 }
 
-static void serializeState(const FMUState *s, ByteStream *stream) {
-    const uint32_t header[2] = {FMU_STATE_MAGIC, FMU_STATE_FORMAT};
+/* the header: magic, format, the FMI version of the FMU that wrote it, sizeof(ModelData) */
+static void serializeState(const ModelInstance *comp, const FMUState *s, ByteStream *stream) {
+    const uint32_t header[3] = {FMU_STATE_MAGIC, FMU_STATE_FORMAT, (uint32_t)comp->fmiVersion};
     const uint64_t modelDataSize = sizeof(ModelData);
     writeBytes(stream, header, sizeof(header));
     writeBytes(stream, &modelDataSize, sizeof(modelDataSize));
@@ -436,7 +437,7 @@ Status serializedFMUStateSize(ModelInstance *comp, const void *state, size_t *si
     if (!s) {
         return Error;
     }
-    serializeState(s, &stream);
+    serializeState(comp, s, &stream);
     *size = stream.position;
     return OK;
 }
@@ -448,7 +449,7 @@ Status serializeFMUState(ModelInstance *comp, const void *state, unsigned char b
     if (!s) {
         return Error;
     }
-    serializeState(s, &stream);
+    serializeState(comp, s, &stream);
     if (stream.failed) {
         logError(comp, "SerializeFMUState: the buffer of %zu bytes is too small.", size);
         return Error;
@@ -471,7 +472,7 @@ bool isBoolean(const bool *value) {
 Status deserializeFMUState(ModelInstance *comp, const unsigned char buffer[], size_t size,
                            void **state) {
     ByteStream stream = {NULL, buffer, size, 0, false};
-    uint32_t header[2] = {0, 0};
+    uint32_t header[3] = {0, 0, 0};
     uint64_t modelDataSize = 0;
     FMUState *s;
     FMUState loaded;
@@ -480,16 +481,24 @@ Status deserializeFMUState(ModelInstance *comp, const unsigned char buffer[], si
     if (!readBytes(&stream, header, sizeof(header))
         || !readBytes(&stream, &modelDataSize, sizeof(modelDataSize))
         || header[0] != FMU_STATE_MAGIC || header[1] != FMU_STATE_FORMAT
-        || modelDataSize != sizeof(ModelData)
+        || header[2] != (uint32_t)comp->fmiVersion || modelDataSize != sizeof(ModelData)
         || !readBytes(&stream, &loaded.state, sizeof(loaded.state))
         || !readBytes(&stream, &loaded.time, sizeof(loaded.time))
         || !readBytes(&stream, &loaded.isDirtyValues, sizeof(loaded.isDirtyValues))) {
-        logError(comp, "DeserializeFMUState: not a serialized state of this FMU build.");
+        logError(comp, "DeserializeFMUState: not a serialized state of this FMU build (FMI %d, "
+                 "format %u, %zu bytes of model data).", (int)comp->fmiVersion, FMU_STATE_FORMAT,
+                 sizeof(ModelData));
         return Error;
     }
     if (!isModelState(loaded.state) || !isBoolean(&loaded.isDirtyValues) || !isfinite(loaded.time)
         || deserializeModelData(comp, &loaded.modelData, &stream) != OK) {
         logError(comp, "DeserializeFMUState: the serialized state is corrupt.");
+        return Error;
+    }
+    if (stream.position != size) {
+        freeModelData(comp, &loaded.modelData);
+        logError(comp, "DeserializeFMUState: %zu bytes follow the serialized state.",
+                 size - stream.position);
         return Error;
     }
     s = (FMUState *)*state;

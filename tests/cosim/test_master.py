@@ -120,6 +120,13 @@ def test_fmu_command_lists_paths_versions_and_interface(capsys):
     for name in ("y_time", "r_hat", "T_A", "t_d_hat", "T_M", "mode", "lut_file"):
         assert name in out
     assert "V[1..30,1..30]" in out                  # FMI 2 scalars folded into one row
+    assert "V[M,N]" in out                          # FMI 3: dimensions named, not 4 x 5
+    lines = out.splitlines()
+    for name in ("r_tx[1..3]", "r_tx[3]", "ca_ladder[1..5]", "ca_ladder[5]"):
+        row = next(line for line in lines if line.split()[:1] == [name])
+        assert ("100 -100 0" if name.startswith("r_tx") else "2 6 20 60 200") in row, row
+    for name in ("sigma_n", "q_scale", "r_hat_std", "adaptive"):
+        assert name in out
 
 
 @pytest.mark.parametrize("fmi", [2, 3])

@@ -2,6 +2,7 @@
 invalid parameters."""
 
 import ctypes
+import os
 
 import numpy as np
 import pytest
@@ -110,6 +111,29 @@ def test_corrupt_serialized_state_is_rejected(version, controller):
         (c.fmu.deserializeFMUState if c.fmi3 else c.fmu.deSerializeFMUstate)(bytes(blob))
     assert "not a serialized state" in error_text(c)
     (c.fmu.freeFMUState if c.fmi3 else c.fmu.freeFMUstate)(state)
+
+
+def test_a_state_from_the_other_fmi_version_or_with_trailing_bytes_is_rejected(controller):
+    """The FMI 2 and FMI 3 FMUs share ModelData's layout; the header names the version."""
+    c2, c3 = controller(2), controller(3)
+    s2, s3 = c2.fmu.getFMUstate(), c3.fmu.getFMUState()
+    blob2, blob3 = c2.fmu.serializeFMUstate(s2), c3.fmu.serializeFMUState(s3)
+    assert len(blob2) == len(blob3)
+    with pytest.raises(FMICallException):
+        c3.fmu.deserializeFMUState(bytes(blob2))
+    assert "not a serialized state of this FMU build (FMI 3" in error_text(c3)
+    with pytest.raises(FMICallException):
+        c2.fmu.deSerializeFMUstate(bytes(blob3))
+    assert "not a serialized state of this FMU build (FMI 2" in error_text(c2)
+    for c, blob, load in ((c2, blob2, c2.fmu.deSerializeFMUstate),
+                          (c3, blob3, c3.fmu.deserializeFMUState)):
+        with pytest.raises(FMICallException):
+            load(bytes(blob) + b"\0")
+        assert "1 bytes follow the serialized state" in error_text(c)
+        restored = load(bytes(blob))                 # the exact blob still loads
+        (c.fmu.freeFMUState if c.fmi3 else c.fmu.freeFMUstate)(restored)
+    c2.fmu.freeFMUstate(s2)
+    c3.fmu.freeFMUState(s3)
 
 
 # state machine -------------------------------------------------------------------------------
@@ -303,8 +327,22 @@ BAD_PARAMETERS = [
     ({"f": 0.0}, "f must be a positive frequency"),
     ({"ris_normal": (1.0, 0.1, 0.0)}, "ris_normal must be a finite unit vector"),
     ({"ris_axis_m": (1.0, 0.0, 0.0)}, "ris_normal and ris_axis_m must be orthogonal"),
-    ({"lut_file": "/nonexistent/lut.csv"}, "cannot open the file"),
+    ({"lut_file": "/nonexistent/lut.csv"}, "no such file, or not a regular file"),
+    ({"lut_file": "/tmp"}, "not a regular file (a folder, a FIFO or a device)"),
+    ({"lut_file": "/dev/zero"}, "not a regular file (a folder, a FIFO or a device)"),
 ]
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs POSIX FIFOs")
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_fifo_as_lut_file_fails_at_once(version, controller, tmp_path):
+    """Opening a FIFO would block until a writer comes: the FMU refuses it instead."""
+    fifo = tmp_path / "lut.csv"
+    os.mkfifo(fifo)
+    c = controller(version, initialize=False, lut_file=str(fifo))
+    with pytest.raises(FMICallException, match="ExitInitializationMode"):
+        c.initialize()
+    assert "not a regular file" in error_text(c), c.errors()
 
 
 @pytest.mark.parametrize("parameters, message", BAD_PARAMETERS)
