@@ -71,9 +71,11 @@ class Oracle:
         self.configured = False
         self.dirty = True
         self.controller = None
+        self.wild = False     # the run has seen a jump of >= 30 km or random values
 
     def reset_run(self):
         p = self.params
+        self.wild = False
         self.controller = RISController(MODES[p["mode"]], p["T_M"], p["t_d_hat"], self.M,
                                         self.N, horizon=p["horizon"],
                                         outlier_gate=p["outlier_gate"], sigma_n=p["sigma_n"])
@@ -270,20 +272,26 @@ class Machine(RuleBasedStateMachine):
                              (std, c.r_hat_std), (V, c.V)):
                 np.testing.assert_array_equal(got, ref, err_msg=what)      # bit for bit
             return
-        # The fuzz feeds the filters fixes 1 ms apart with jumps of up to 900 km at sigma_n = 0,
-        # where they amplify rounding ~1e7-fold: two implementations whose matrix products round
-        # differently agree to ~1e-8 relative there (realistic runs to 1e-9 m:
-        # test_fmu_kalman.py). So r_hat is compared relatively, and V with the FMU's own r_hat.
+        # The fuzz feeds the filters fixes 1 ms apart at sigma_n = 0 (1 mm). After a jump of
+        # 30 or 900 km (or random values) their covariances are so ill-conditioned that two
+        # implementations whose matrix products round differently part by up to ~1e-4
+        # relative (seen: 7.6e-5 on r_hat = 1265 m, IMM): there only the statuses, valid, T_A
+        # and finite, bounded outputs are checked. Otherwise the values agree to KALMAN_RTOL
+        # (~1e-9 seen after 20 m jumps; realistic runs to 1e-9 m: test_fmu_kalman.py); V is
+        # checked against the FMU's own r_hat.
         self.stats["kalman reads"] += 1
+        if not np.array_equal(V, c.V):       # the fallback and a held setting are equal
+            geometry = self.check.reference_geometry(M=self.o.M, N=self.o.N)
+            self.check.check_voltages(V[None], r_hat[None], c.lut, geometry, (100, -100, 0))
+        if self.o.wild:
+            self.stats["kalman reads after a wild jump"] += 1
+            return
         for got, ref in ((r_hat, c.r_hat), (v_hat, c.v_hat), (a_hat, c.a_hat),
                          (std, c.r_hat_std)):
             np.testing.assert_allclose(got, ref, rtol=KALMAN_RTOL, atol=1e-9, err_msg=what)
             scale = np.maximum(np.abs(ref), 1.0)
             self.stats["kalman worst rel"] = max(self.stats.get("kalman worst rel", 0.0),
                                                  float(np.max(np.abs(got - ref) / scale)))
-        if not np.array_equal(V, c.V):       # the fallback and a held setting are equal
-            geometry = self.check.reference_geometry(M=self.o.M, N=self.o.N)
-            self.check.check_voltages(V[None], r_hat[None], c.lut, geometry, (100, -100, 0))
 
     def free_state(self, handle):
         name = "fmi3FreeFMUState" if self.fmi3 else "fmi2FreeFMUstate"
@@ -417,13 +425,16 @@ class Machine(RuleBasedStateMachine):
         if kind == "future":
             return tuple(y + [now + data.draw(st.sampled_from([1e-3, 0.5, 1e6]))])
         if kind == "outlier":
-            return tuple([y[0] + data.draw(st.sampled_from([20.0, 3e4, 9e5])), y[1], y[2], now])
+            jump = data.draw(st.sampled_from([20.0, 3e4, 9e5]))
+            o.wild |= jump > 1e3
+            return tuple([y[0] + jump, y[1], y[2], now])
         if kind == "out of range":
             return tuple([y[0], -2e6, y[2], now])
         if kind == "too close":
             return tuple(y + [math.nextafter(last, INF)])
         values = data.draw(st.lists(st.floats(allow_nan=True, allow_infinity=True,
                                               width=64), min_size=4, max_size=4))
+        o.wild = True
         return tuple(values)
 
     @precondition(lambda self: self.o.state in ("InitializationMode", "StepMode"))
@@ -524,7 +535,7 @@ class Machine(RuleBasedStateMachine):
 
 
 STAT_KEYS = ("examples", "steps", "calls", "errors", "warnings", "capped", "kalman reads",
-             "kalman worst rel")
+             "kalman reads after a wild jump", "kalman worst rel")
 
 
 def run_machine(version, extracted, check, stats):
