@@ -234,9 +234,10 @@ class KalmanPredictor(Predictor):
         self.horizon = check_positive("horizon", horizon, "s", allow_infinite=True)
         self.opts = opts if opts is not None else current_options()
         self._filters = bank_filters(mode, self.T_M, sigma_n, self.opts)
-        self._mixer = None
-        self.weights = (np.full(2, 0.5) if mode == "imm"
-                        else FilterBank(self._filters, self._prior()).weights)
+        # the IMM mixes started filters, so it is built at the first fix
+        self._mixer = None if mode == "imm" else FilterBank(self._filters, self._prior(),
+                                                            self.opts.forget)
+        self.weights = np.full(2, 0.5) if mode == "imm" else self._mixer.weights
         self.q = -1
         self.t = None
         self.y = None
@@ -270,8 +271,8 @@ class KalmanPredictor(Predictor):
         if self.q < 0:
             for f in self._filters:
                 f.start(y)
-            self._mixer = (IMM(self._filters, self.opts.imm_stay) if self.mode == "imm"
-                           else FilterBank(self._filters, self._prior(), self.opts.forget))
+            if self.mode == "imm":
+                self._mixer = IMM(self._filters, self.opts.imm_stay)
             self.x = self._filters[0].x.copy()        # every filter holds [y[0], 0, 0]
         else:
             self._mixer.step(y, t_q - self.t)

@@ -111,13 +111,20 @@ static void stateEstimate(Imm *imm) {
     }
 }
 
-void immStart(Imm *imm, const double density[2], double stay, const double y[3], double r,
-              double vVar, double aVar) {
+void immInit(Imm *imm, const double density[2], double stay) {
     memset(imm, 0, sizeof(*imm));
     for (int j = 0; j < 2; j++) {
+        imm->filter[j].model = j == 0 ? MotionCV : MotionCA;
+        imm->filter[j].density = density[j];
+    }
+    imm->stay = stay;
+}
+
+void immStart(Imm *imm, const double y[3], double r, double vVar, double aVar) {
+    for (int j = 0; j < 2; j++) {
         FullFilter *f = &imm->filter[j];
-        f->model = j == 0 ? MotionCV : MotionCA;
-        f->density = density[j];
+        memset(f->x, 0, sizeof(f->x));
+        memset(f->P, 0, sizeof(f->P));
         memcpy(f->x, y, 3 * sizeof(double));
         for (int a = 0; a < 3; a++) {
             f->P[a][a] = r;
@@ -125,7 +132,6 @@ void immStart(Imm *imm, const double density[2], double stay, const double y[3],
             f->P[6 + a][6 + a] = f->model == MotionCA ? aVar : 0.0;
         }
     }
-    imm->stay = stay;
     imm->mu[0] = imm->mu[1] = 0.5;
     mixingProbabilities(imm);
     stateEstimate(imm);
@@ -197,21 +203,9 @@ void immPositionVariance(const Imm *imm, double dt, const double mean[3], double
 
 bool immIsFinite(const Imm *imm) {
     for (int j = 0; j < 2; j++) {
-        for (int m = 0; m < 9; m++) {
-            if (!isfinite(imm->filter[j].x[m])) {
-                return false;
-            }
-            for (int n = 0; n < 9; n++) {
-                if (!isfinite(imm->filter[j].P[m][n])) {
-                    return false;
-                }
-            }
-        }
-    }
-    for (int m = 0; m < 9; m++) {
-        if (!isfinite(imm->x[m])) {
+        if (!allFinite(imm->filter[j].x, 9) || !allFinite(&imm->filter[j].P[0][0], 81)) {
             return false;
         }
     }
-    return true;
+    return allFinite(imm->x, 9);
 }

@@ -26,8 +26,10 @@ typedef struct {
     double x[9];           /* mixed state estimate */
 } Imm;
 
-void immStart(Imm *imm, const double density[2], double stay, const double y[3], double r,
-              double vVar, double aVar);
+/* the models' densities (CV, CA) and the Markov stay probability; then x = [y, 0, 0], P the
+   prior, mu = 1/2 each at the first fix */
+void immInit(Imm *imm, const double density[2], double stay);
+void immStart(Imm *imm, const double y[3], double r, double vVar, double aVar);
 void immStep(Imm *imm, double h, const double y[3], double r);
 /* per-axis variance of the position dt ahead about the mixture's mean[3] */
 void immPositionVariance(const Imm *imm, double dt, const double mean[3], double variance[3]);

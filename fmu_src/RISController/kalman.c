@@ -67,6 +67,7 @@ static void addFilter(FilterBank *bank, MotionModel model, double density) {
 void kalmanReset(KalmanPredictor *k, PredictionMode mode, double T_M, const KalmanOptions *o) {
     const double q = o->q_scale, qCv = q * (o->a_ref * o->a_ref) * T_M,
                  qCa = q * (o->j_ref * o->j_ref) * T_M, sigma = fmax(o->sigma_n, o->r_floor);
+    const double density[2] = {qCv, qCa};
     double prior[BANK_SIZE];
 
     memset(k, 0, sizeof(*k));
@@ -74,9 +75,7 @@ void kalmanReset(KalmanPredictor *k, PredictionMode mode, double T_M, const Kalm
     k->r = sigma * sigma;
     k->vVar = o->v_prior * o->v_prior;
     k->aVar = o->a_prior * o->a_prior;
-    k->imm.stay = o->imm_stay;
-    k->imm.filter[0].density = qCv;
-    k->imm.filter[1].density = qCa;
+    immInit(&k->imm, density, o->imm_stay);
     if (mode == ModeKfCv || mode == ModeAdaptive) {
         addFilter(&k->bank, MotionCV, qCv);
     }
@@ -102,8 +101,7 @@ void kalmanReset(KalmanPredictor *k, PredictionMode mode, double T_M, const Kalm
 void kalmanUpdate(KalmanPredictor *k, const double y[3], double t) {
     if (k->count == 0) {
         if (k->mode == ModeImm) {
-            const double density[2] = {k->imm.filter[0].density, k->imm.filter[1].density};
-            immStart(&k->imm, density, k->imm.stay, y, k->r, k->vVar, k->aVar);
+            immStart(&k->imm, y, k->r, k->vVar, k->aVar);
             memcpy(k->x, k->imm.filter[0].x, sizeof(k->x));
         } else {
             bankStart(&k->bank, y, k->r, k->vVar, k->aVar);
@@ -136,21 +134,8 @@ void kalmanStdAfter(const KalmanPredictor *k, double dt, double std[3]) {
 }
 
 bool kalmanIsFinite(const KalmanPredictor *k) {
-    for (int i = 0; i < 9; i++) {
-        if (!isfinite(k->x[i])) {
-            return false;
-        }
-    }
-    return k->mode == ModeImm ? immIsFinite(&k->imm) : bankIsFinite(&k->bank);
-}
-
-static bool finiteArray(const double *values, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        if (!isfinite(values[i])) {
-            return false;
-        }
-    }
-    return true;
+    return allFinite(k->x, 9)
+           && (k->mode == ModeImm ? immIsFinite(&k->imm) : bankIsFinite(&k->bank));
 }
 
 static bool validModel(MotionModel model) {
@@ -161,25 +146,25 @@ bool kalmanIsPlausible(const KalmanPredictor *k, PredictionMode mode) {
     const FilterBank *b = &k->bank;
     const Imm *imm = &k->imm;
 
-    if (k->mode != mode || b->n > BANK_SIZE || !finiteArray(k->x, 9) || !finiteArray(k->y, 3)
+    if (k->mode != mode || b->n > BANK_SIZE || !allFinite(k->x, 9) || !allFinite(k->y, 3)
         || !isfinite(k->t) || !isfinite(k->r) || !isfinite(k->vVar) || !isfinite(k->aVar)
-        || !finiteArray(b->logPrior, BANK_SIZE) || !finiteArray(b->score, BANK_SIZE)
-        || !finiteArray(b->w, BANK_SIZE) || !isfinite(b->forget) || !isfinite(imm->stay)
-        || !finiteArray(imm->mu, 2) || !finiteArray(imm->cbar, 2)
-        || !finiteArray(&imm->omega[0][0], 4) || !finiteArray(imm->x, 9)) {
+        || !allFinite(b->logPrior, BANK_SIZE) || !allFinite(b->score, BANK_SIZE)
+        || !allFinite(b->w, BANK_SIZE) || !isfinite(b->forget) || !isfinite(imm->stay)
+        || !allFinite(imm->mu, 2) || !allFinite(imm->cbar, 2)
+        || !allFinite(&imm->omega[0][0], 4) || !allFinite(imm->x, 9)) {
         return false;
     }
     for (size_t i = 0; i < BANK_SIZE; i++) {
         const MotionFilter *f = &b->filter[i];
-        if (!validModel(f->model) || !isfinite(f->density) || !finiteArray(f->x, 9)
-            || !finiteArray(&f->P[0][0], 9) || !isfinite(f->logLikelihood)) {
+        if (!validModel(f->model) || !isfinite(f->density) || !allFinite(f->x, 9)
+            || !allFinite(&f->P[0][0], 9) || !isfinite(f->logLikelihood)) {
             return false;
         }
     }
     for (size_t j = 0; j < 2; j++) {
         const FullFilter *f = &imm->filter[j];
-        if (!validModel(f->model) || !isfinite(f->density) || !finiteArray(f->x, 9)
-            || !finiteArray(&f->P[0][0], 81) || !isfinite(f->likelihood)) {
+        if (!validModel(f->model) || !isfinite(f->density) || !allFinite(f->x, 9)
+            || !allFinite(&f->P[0][0], 81) || !isfinite(f->likelihood)) {
             return false;
         }
     }

@@ -135,13 +135,17 @@ void motionFilterPosition(const MotionFilter *f, double dt, double mean[3], doub
     }
 }
 
-bool motionFilterIsFinite(const MotionFilter *f) {
-    for (int i = 0; i < 9; i++) {
-        if (!isfinite(f->x[i]) || !isfinite(f->P[i / 3][i % 3])) {
+bool allFinite(const double values[], size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(values[i])) {
             return false;
         }
     }
     return true;
+}
+
+bool motionFilterIsFinite(const MotionFilter *f) {
+    return allFinite(f->x, 9) && allFinite(&f->P[0][0], 9);
 }
 
 double gaussianLogLikelihood(const double e[3], double S[3][3]) {

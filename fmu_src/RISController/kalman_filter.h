@@ -9,6 +9,7 @@
    is made exactly symmetric after every predict and update, as in the Python reference. */
 
 #include <stdbool.h>
+#include <stddef.h>
 
 typedef enum {
     MotionCV,  /* white-noise acceleration, density m^2/s^3; the acceleration state held at 0 */
@@ -35,6 +36,8 @@ void motionFilterStep(MotionFilter *f, double F1[3][3], double Q1[3][3],
 /* mean (3) and variance (one per axis, equal) of the position dt after the newest fix */
 void motionFilterPosition(const MotionFilter *f, double dt, double mean[3], double *variance);
 bool motionFilterIsFinite(const MotionFilter *f);
+/* every one of n values is finite */
+bool allFinite(const double values[], size_t n);
 
 /* shared by the full-covariance filters of the IMM: x = kron(F1, I3) x; the log-likelihood of
    an innovation e ~ N(0, S); the position dt after a state */

@@ -59,15 +59,6 @@ void serializeModelData(const ModelData *data, ByteStream *stream) {
     writeBytes(stream, data->lut_file, (size_t)length);
 }
 
-static bool allFinite(const double *values, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        if (!isfinite(values[i])) {
-            return false;
-        }
-    }
-    return true;
-}
-
 /* a serialized ModelData must hold what setters and configure() allow; anything else is
    corrupt. Inputs (y, y_time and their screened copy) may hold any value. */
 static bool plausible(const ModelData *d) {

@@ -290,7 +290,7 @@ class Machine(RuleBasedStateMachine):
                          (std, c.r_hat_std)):
             np.testing.assert_allclose(got, ref, rtol=KALMAN_RTOL, atol=1e-9, err_msg=what)
             scale = np.maximum(np.abs(ref), 1.0)
-            self.stats["kalman worst rel"] = max(self.stats.get("kalman worst rel", 0.0),
+            self.stats["kalman worst rel"] = max(self.stats["kalman worst rel"],
                                                  float(np.max(np.abs(got - ref) / scale)))
 
     def free_state(self, handle):
