@@ -10,20 +10,33 @@ File format (shared with the FMU's ``resources/lut.csv``)::
     # comment lines
     phase_rad,voltage_V
     <bin centre>,<voltage>     (L lines, in bin order)
+
+:func:`read_lut` reads it exactly as the FMU's ``lut.c`` does (docs/fmu.md, "The LUT file"): the
+same limits, the same lines accepted, the same first problem reported, the same numbers.
 """
 
+import math
+import os
+import re
 from pathlib import Path
 
 import numpy as np
 
 from ..physics import constants as k
 from ..physics.cell import CellParameters, reflection_coefficient
-from ..physics.datafiles import read_csv
+from ..physics.datafiles import read_csv, read_text
 
 DEFAULT_LUT_FILE = Path(__file__).parent / "data" / "lut_default.csv"
 LUT_COLUMNS = ("phase_rad", "voltage_V")
+LUT_HEADER = ",".join(LUT_COLUMNS)
+LUT_MAX_LINE = 4096             # bytes of a line, without its LF or CR LF (lut.h)
+LUT_MAX_FILE_SIZE = 64 * 2**20  # bytes (lut.h; read_text refuses larger files too)
 CURVE_COLUMNS = ("voltage_V", "gamma_re", "gamma_im")
 _CHUNK = 256         # bins per vectorised nearest-phase search
+_QUOTED = 60         # bytes of a bad line quoted in its message (lut.c: QUOTED)
+_CONTROL = re.compile(r"[\x00-\x08\x0a-\x1f\x7f]")
+# what Python's float() and C's strtod() both read, and read alike (lut.c's isDecimal)
+_DECIMAL = re.compile(r"[ \t]*[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[ \t]*")
 
 
 def bin_centres(bins):
@@ -39,6 +52,103 @@ def _nearest_wrapped(targets, phases):
         dist = np.abs(np.angle(np.exp(1j * (t - phases[None, :]))))
         out[start:start + _CHUNK] = np.argmin(dist, axis=1)
     return out
+
+
+def _lines(text):
+    """(number, line) of each line of ``text``: split at LF, the CR of a CR LF dropped (a CR
+    anywhere else stays, a control character)."""
+    parts = text.split("\n")
+    last = parts.pop()                      # after the final LF: "" or a line without one
+    for n, line in enumerate(parts, 1):
+        yield n, line[:-1] if line.endswith("\r") else line
+    if last:
+        yield len(parts) + 1, last
+
+
+def _check_text(line):
+    """Any line: at most LUT_MAX_LINE bytes, no control character but tab (lut.c's readLine
+    and checkText; read_text has checked the UTF-8)."""
+    size = len(line) if line.isascii() else len(line.encode("utf-8"))
+    if size > LUT_MAX_LINE:
+        raise ValueError(f"longer than {LUT_MAX_LINE} bytes (the LUT format's limit)")
+    bad = _CONTROL.search(line)
+    if bad:
+        raise ValueError(f"control character 0x{ord(bad.group()):02X} (only tab is allowed in "
+                         "a line; lines end with LF or CR LF)")
+
+
+def _quote(line):
+    """The start of a bad line, for its message: bytes of printable ASCII, the rest as '?'."""
+    raw = line.strip(" \t").encode("utf-8")
+    text = "".join(chr(b) if 0x20 <= b <= 0x7E else "?" for b in raw[:_QUOTED])
+    return text + ("..." if len(raw) > _QUOTED else "")
+
+
+def _parse_row(line):
+    """A data line -> (phase, voltage) (lut.c's parseRow)."""
+    fields = line.split(",")
+    if len(fields) == 2 and all(_DECIMAL.fullmatch(f) for f in fields):
+        phase, voltage = float(fields[0]), float(fields[1])
+        if math.isfinite(phase) and math.isfinite(voltage):
+            if voltage < 0.0:
+                raise ValueError("negative voltage")
+            return phase, voltage
+    raise ValueError(f"expected 2 finite numbers '{LUT_HEADER}', got '{_quote(line)}'")
+
+
+def _read_line(line, header):
+    """None for a blank or comment line, "header", or the row (phase, voltage); ValueError
+    with the problem."""
+    _check_text(line)
+    content = line.lstrip(" \t")
+    if not content or content.startswith("#"):
+        return None
+    if header:
+        return _parse_row(line)
+    if line.replace(" ", "").replace("\t", "") != LUT_HEADER:
+        raise ValueError(f"expected the header line '{LUT_HEADER}'")
+    return "header"
+
+
+def _check_grid(path, lines, phases):
+    """The first bin centre more than LUT_GRID_TOLERANCE off the uniform grid is an error."""
+    expected = bin_centres(len(phases))
+    off = np.flatnonzero(~(np.abs(phases - expected) <= k.LUT_GRID_TOLERANCE))
+    if off.size:
+        i = off[0]
+        raise ValueError(f"{path}, line {lines[i]}: bin {i} centre {phases[i]:.17g} rad is not "
+                         f"on the uniform grid of {len(phases)} bins (expected {expected[i]:.17g} "
+                         "rad)")
+
+
+def read_lut(path):
+    """The voltages of a LUT file, ndarray (L,), read as the FMU's lut.c reads it; ValueError
+    "<path>, line <n>: <problem>" (or "<path>: <problem>" for the whole file) otherwise."""
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        size = 0                            # read_text says what is wrong
+    if size > LUT_MAX_FILE_SIZE:
+        raise ValueError(f"{path}: larger than {LUT_MAX_FILE_SIZE} bytes (the LUT format's "
+                         "limit)")
+    header, rows = False, []
+    for n, line in _lines(read_text(path, "LUT file")):
+        try:
+            item = _read_line(line, header)
+            if isinstance(item, tuple) and len(rows) >= k.LUT_MAX_BINS:
+                raise ValueError(f"more than {k.LUT_MAX_BINS} bins")
+        except ValueError as exc:
+            raise ValueError(f"{path}, line {n}: {exc}") from None
+        header = header or item == "header"
+        if isinstance(item, tuple):
+            rows.append((n,) + item)
+    if not header:
+        raise ValueError(f"{path}: expected the header line '{LUT_HEADER}'")
+    if len(rows) < 2:
+        raise ValueError(f"{path}: needs at least 2 data lines, found {len(rows)}")
+    lines, phases, voltages = (np.array(column) for column in zip(*rows))
+    _check_grid(path, lines, phases)
+    return voltages
 
 
 class PhaseLUT:
@@ -112,15 +222,8 @@ class PhaseLUT:
 
     @classmethod
     def load(cls, path):
-        """Read a LUT file (format in the module docstring); ValueError if malformed."""
-        rows, _ = read_csv(path, LUT_COLUMNS, "LUT file")
-        expected = bin_centres(len(rows))
-        off = np.abs(rows[:, 0] - expected)
-        if off.max() > k.LUT_GRID_TOLERANCE:
-            line = int(np.argmax(off))
-            raise ValueError(f"{path}: bin {line} centre {rows[line, 0]!r} is not on the uniform "
-                             f"grid (expected {expected[line]!r})")
-        return cls(rows[:, 1])
+        """Read a LUT file (:func:`read_lut`); ValueError if malformed."""
+        return cls(read_lut(path))
 
     @classmethod
     def load_curve(cls, path, bins=k.LUT_BINS):

@@ -6,13 +6,18 @@ load nothing of the model and each command only what it uses. Values are
 validated where they are used (one validator per kind, with the unit in the message).
 
 Errors in what the user gave (unknown scenario, bad option values, unreadable files) print one
-line ``ris-cosim: error: ...`` and exit with status 2, without a traceback.
+line ``ris-cosim: error: ...`` and exit with status 2, without a traceback; so do errors of the
+machine (a full disk, too little memory). Warnings print one line ``ris-cosim: warning: ...``.
+Ctrl-C and SIGTERM stop a command cleanly (its temporary files and folders are removed): status
+130 and 143.
 """
 
 import argparse
 import importlib
 import os
+import signal
 import sys
+import warnings
 
 STUDY_COMMANDS = ("sweep", "delay-analysis", "report")
 ENGINE_HELP = ("fmu: the controller FMU via fmpy; reference: the Python closed loop, "
@@ -72,6 +77,10 @@ def _study_parsers(sub):
     sweep.add_argument("--quick", action="store_true",
                        help="the study's reduced variant (few points and realizations)")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.add_argument("--force", action="store_true",
+                       help="replace the results of a full sweep of another study or engine, or "
+                            "of a full sweep by a --quick one (the stored points stay)")
+    sweep.add_argument("--max-points", type=int, help="largest grid run (default 10000)")
 
     delay = sub.add_parser("delay-analysis",
                            help="frequency response and noise gain of the predictors")
@@ -82,14 +91,18 @@ def _study_parsers(sub):
                        help="noise levels (m) of the steady-state Kalman filters")
 
     report = sub.add_parser("report", help="run every study and write the results report")
-    report.add_argument("--out", default="docs/results",
-                        help="folder of the studies' results; the report is OUT.md")
+    report.add_argument("--out", help="folder of the studies' results; the report is OUT.md "
+                                      "(default docs/results; out/results-quick with --quick)")
     report.add_argument("--quick", action="store_true", help="reduced studies (for a smoke test)")
     report.add_argument("--engine", default="reference", help=ENGINE_HELP + " (default reference)")
     report.add_argument("--workers", type=int, default=2)
     report.add_argument("--scheduler", help="address of a running Dask scheduler")
     report.add_argument("--studies", help="comma list of studies (default: all)")
     report.add_argument("--no-progress", action="store_true", help="no progress bar")
+    report.add_argument("--force", action="store_true",
+                        help="replace a full report by a --quick one, one of another engine, or "
+                             "one of fewer studies")
+    report.add_argument("--max-points", type=int, help="largest study grid run (default 10000)")
 
 
 def parser():
@@ -107,22 +120,60 @@ def parser():
     return p
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl-C, so that every clean-up runs."""
+
+
+def _on_sigterm(main_pid):
+    def handler(_signum, _frame):
+        if os.getpid() != main_pid:             # a forked worker: die as SIGTERM means
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+        raise Terminated
+    return handler
+
+
+def _warning_printer(default):
+    def show(message, category, filename, lineno, file=None, line=None):
+        if category.__name__ == "RunWarning":      # ours: one line; others as Python shows them
+            print(f"ris-cosim: warning: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+    return show
+
+
 def main(argv=None):
     """Entry point; returns the exit status."""
+    previous = signal.signal(signal.SIGTERM, _on_sigterm(os.getpid()))
     try:
-        args = parser().parse_args(argv)
-        module = ".study_commands" if args.command in STUDY_COMMANDS else ".commands"
-        commands = importlib.import_module(module, __package__)
-        getattr(commands, args.command.replace("-", "_"))(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_printer(warnings.showwarning)
+            args = parser().parse_args(argv)
+            module = ".study_commands" if args.command in STUDY_COMMANDS else ".commands"
+            commands = importlib.import_module(module, __package__)
+            getattr(commands, args.command.replace("-", "_"))(args)
     except (UsageError, ValueError, FileNotFoundError) as exc:
         print(f"ris-cosim: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:            # the machine's, not the input's: a full disk, a lost mount
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"ris-cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("ris-cosim: error: out of memory; shorten the run or use fewer realisations",
+              file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("ris-cosim: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("ris-cosim: terminated", file=sys.stderr)
+        return 143
     except BrokenPipeError:         # output piped into e.g. `head`: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 

@@ -33,7 +33,7 @@ from scipy.linalg import solve_discrete_lyapunov
 from ..controller import kalman
 from ..physics import constants as k
 from ..physics.checks import check_choice
-from .files import atomic_write
+from .files import atomic_write, published_together
 from .plots import plot_analysis
 
 FIR_MODES = ("naive", "ops", "opa")
@@ -242,8 +242,11 @@ def run_analysis(out_dir, T_M=k.T_M, t_d=k.T_D, sigma_values=(0.1, 1.0)):
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ValueError(f"cannot create output folder {out_dir}: {exc.strerror}") from None
-    result = analyse(T_M, t_d, sigma_values)
-    figures = plot_analysis(result, out_dir)
+    try:
+        result = analyse(T_M, t_d, sigma_values)
+    except np.linalg.LinAlgError as exc:      # e.g. no steady-state Kalman gain at a huge T_M
+        raise ValueError(f"no delay analysis for T_M = {T_M:g} s, t_d = {t_d:g} s: "
+                         f"{exc}") from None
     rows = result["rows"]
     paths = {"table_csv": out_dir / "delay_analysis.csv", "table_md": out_dir / "delay_analysis.md",
              "table_json": out_dir / "delay_analysis.json"}
@@ -252,8 +255,10 @@ def run_analysis(out_dir, T_M=k.T_M, t_d=k.T_D, sigma_values=(0.1, 1.0)):
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    atomic_write(paths["table_csv"], write_csv)
-    atomic_write(paths["table_md"], lambda fh: fh.write(table_markdown(rows) + "\n"))
-    atomic_write(paths["table_json"], lambda fh: json.dump(
-        {"T_M": T_M, "t_d": t_d, "rows": rows}, fh, indent=1))
+    text = json.dumps({"T_M": T_M, "t_d": t_d, "rows": rows}, indent=1, allow_nan=False)
+    with published_together():             # the figures and the tables: all or none
+        figures = plot_analysis(result, out_dir)
+        atomic_write(paths["table_csv"], write_csv)
+        atomic_write(paths["table_md"], lambda fh: fh.write(table_markdown(rows) + "\n"))
+        atomic_write(paths["table_json"], lambda fh: fh.write(text))
     return {"rows": rows, "figures": figures, **paths}

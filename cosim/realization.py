@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..physics.constants import MAX_COORDINATE
 from ..plant.localizer import sample_fixes
 
 
@@ -50,12 +51,24 @@ def realization_seeds(config):
     return out
 
 
+def check_path(scenario, t, p):
+    """ValueError when the true path leaves the controller's range (+/- MAX_COORDINATE m per
+    axis) or is not finite: the FMU would reject every such fix, and the powers mean nothing."""
+    with np.errstate(invalid="ignore"):
+        bad = np.flatnonzero(~np.all(np.abs(p) <= MAX_COORDINATE, axis=1))
+    if bad.size:
+        raise ValueError(f"scenario {scenario.name}: the UE's true position "
+                         f"{p[bad[0]].tolist()} m at t = {t[bad[0]]:g} s is beyond the "
+                         f"controller's range of +/- {MAX_COORDINATE:g} m per axis")
+
+
 def draw(scenario, seeds):
     """The true path and the fixes of one realization: (t (K,), p (K, 3), fix_t (Q,),
     fix_y (Q, 3)), from its ``seeds`` (an item of :func:`realization_seeds`)."""
     cfg = scenario.config
     trajectory_rng, localizer_seed = seeds
     t, p = scenario.true_positions(rng=trajectory_rng)
+    check_path(scenario, t, p)
     fix_t, fix_y = sample_fixes(t, p, cfg.T_M, cfg.sigma_n, localizer_seed, cfg.jitter,
                                 cfg.dropout)
     return t, p, fix_t, fix_y

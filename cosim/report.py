@@ -1,7 +1,9 @@
 """The files of one run: summary.json, timeseries.csv, power.png, trajectory.png.
 
-Every file is written atomically (:mod:`~ris_predictive_control.cosim.files`), so an
-interrupted run never leaves a truncated file that a later run would trust.
+The files are published together (:mod:`~ris_predictive_control.cosim.files`): all of them
+or, when one cannot be written (a full disk, a folder in the way), none, and never a truncated
+one. No file holds NaN or infinity: :func:`~ris_predictive_control.cosim.run.simulate` refuses
+a run whose powers are not finite, and the writers check it again.
 """
 
 import json
@@ -9,8 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import atomic_write
+from .files import atomic_write, check_targets, published_together
 from .plots import plot_power, plot_trajectory
+
+RUN_FILES = ("summary.json", "timeseries.csv", "power.png", "trajectory.png")
 
 
 def summary(result):
@@ -32,7 +36,8 @@ def summary(result):
 def write_summary(result, out_dir):
     """Write ``summary.json`` into ``out_dir``; returns the dictionary written."""
     data = summary(result)
-    atomic_write(Path(out_dir) / "summary.json", lambda f: json.dump(data, f, indent=2))
+    text = json.dumps(data, indent=2, allow_nan=False)      # NaN or infinity: a bug, not JSON
+    atomic_write(Path(out_dir) / "summary.json", lambda f: f.write(text))
     return data
 
 
@@ -53,6 +58,8 @@ def write_timeseries(result, out_dir):
     for m in result.modes:
         columns[f"{m}_power_dBm"] = result.power_dbm[m][0]
     data = np.column_stack(list(columns.values()))
+    if not np.all(np.isfinite(data)):
+        raise ValueError("the time series holds a value that is not finite")
 
     def write(f):
         f.write(",".join(columns) + "\n")
@@ -70,10 +77,13 @@ def loss_table(result):
 
 
 def write_all(result, out_dir):
-    """Write every result file into ``out_dir`` (created if needed)."""
+    """Write every result file (:data:`RUN_FILES`) into ``out_dir`` (created if needed): all of
+    them or none."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_timeseries(result, out_dir)
-    plot_power(result, out_dir)
-    plot_trajectory(result, out_dir)
-    write_summary(result, out_dir)          # last: a summary always describes the files beside it
+    check_targets(out_dir / name for name in RUN_FILES)
+    with published_together():
+        write_timeseries(result, out_dir)
+        plot_power(result, out_dir)
+        plot_trajectory(result, out_dir)
+        write_summary(result, out_dir)      # renamed last: a summary describes the files beside it

@@ -13,7 +13,9 @@ losses, the :class:`Result`. This module is the one place that maps an engine na
 """
 
 import inspect
+import os
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,14 +26,79 @@ from ..physics.checks import check_choice
 from .engines.batch import BatchEngine
 from .engines.blocks import BlocksEngine
 from .engines.fmu import FMUEngine
-from .engines.reference import ReferenceEngine
+from .engines.reference import CHUNK_CELLS, ReferenceEngine
 from .losses import loss_windows, losses_db
+from .realization import check_path
 
 SCHEMES = ("ideal", "naive", "ops", "opa")
 ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEngine)}
 # engine options for a run that is one of many running in parallel (a sweep's points): one
 # thread each, and FMI 3, which takes any RIS size
 PARALLEL_OPTIONS = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3}}
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (Linux MemAvailable), or None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def memory_needed(config, n_schemes):
+    """A generous estimate of a run's peak memory, bytes: the powers kept of every realization
+    (R x K x S doubles), one realization's paths, fixes and predictions (~16 + 8 S doubles per
+    step) and the engines' chunked channel terms (six complex arrays of CHUNK_CELLS)."""
+    steps = config.n_steps
+    return 8 * steps * (config.realizations * n_schemes + 16 + 8 * n_schemes) \
+        + 6 * 16 * CHUNK_CELLS
+
+
+def check_memory(config, n_schemes):
+    """ValueError, before anything runs, when a run cannot fit in the memory available."""
+    need, have = memory_needed(config, n_schemes), available_memory()
+    if have is not None and need > have:
+        raise ValueError(f"the run needs about {need / 2**30:.3g} GiB of memory "
+                         f"({config.realizations} realisation(s) x {config.n_steps} steps x "
+                         f"{n_schemes} schemes), more than the {have / 2**30:.3g} GiB available: "
+                         f"shorten the duration or run fewer realisations")
+
+
+def check_finite(scenario, r, realization):
+    """ValueError when a realization's path leaves the controller's range or its powers or
+    predicted positions are not finite (a geometry with no signal, e.g. a UE on a cell or a BS
+    pattern that is zero towards the RIS)."""
+    check_path(scenario, realization.t, realization.p)
+    for m, power in realization.power_dbm.items():
+        bad = np.flatnonzero(~np.isfinite(power))
+        if bad.size:
+            raise ValueError(f"scenario {scenario.name}: the received power of {m} is "
+                             f"{power[bad[0]]} dBm at t = {realization.t[bad[0]]:g} s (realisation "
+                             f"{r}); check r_tx, q, p_tx and the trajectory")
+    for m, r_hat in realization.r_hat.items():
+        if not np.all(np.isfinite(r_hat)):
+            raise ValueError(f"scenario {scenario.name}: {m} predicted a position that is not "
+                             f"finite (realisation {r})")
+
+
+class RunWarning(UserWarning):
+    """A run that works but probably not as meant (``ris-cosim`` prints it as one line)."""
+
+
+def warn_if_never_acting(config):
+    """A :class:`RunWarning` when the control delay is not shorter than the run: every setting
+    arrives after the end, so each scheme keeps its first setting throughout."""
+    if config.t_d >= config.duration:
+        warnings.warn(f"t_d = {config.t_d:g} s is not shorter than the run ({config.duration:g} "
+                      f"s): no setting after the first takes effect", RunWarning,
+                      stacklevel=3)
 
 
 def check_schemes(modes):
@@ -106,12 +173,15 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
     if unknown:
         raise ValueError(f"engine {engine!r} does not take the option(s) {', '.join(unknown)}; "
                          f"it takes {', '.join(accepted) or 'none'}")
+    cfg = scenario.config
+    check_memory(cfg, len(modes))
+    warn_if_never_acting(cfg)
     runner = engine_class(scenario, modes, lut if lut is not None else PhaseLUT.default(),
                           **options)
-    cfg = scenario.config
     power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
     first = None
     for done, (r, realization) in enumerate(runner.realizations(), 1):
+        check_finite(scenario, r, realization)
         for m in modes:
             power[m][r] = realization.power_dbm[m]
         if r == 0:

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..physics import constants as k
-from ..physics.checks import check_choice, check_count, check_positive
+from ..physics.checks import check_choice, check_count, check_positive, check_vector
 from ..physics.datafiles import read_json
 from ..plant import trajectories
 from ..plant.backscatter import POWER_MODELS, REFLECTION_MODELS
@@ -23,6 +23,7 @@ from ..plant.motion import integrate_motion
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 PROFILE_FILE = Path(__file__).parent / "profiles.json"
 DEFAULT_PROFILE = "as-printed"
+MAX_TIME = 1e9                  # s: the longest duration, period or delay a run accepts
 
 # trajectory kind -> its required keys and their shapes: int n for n numbers, "number", "text"
 TRAJECTORY_KEYS = {
@@ -34,6 +35,17 @@ TRAJECTORY_KEYS = {
     "gauss-markov": {"alpha": "number", "sigma_beta": "number", "vbar": 3, "y0": 3},
 }
 OPTIONAL_TRAJECTORY_KEYS = {"v0": 3, "center": 3, "t_start": "number", "t_end": "number"}
+SCENARIO_KEYS = ("name", "description", "trajectory", "duration", "parameters", "profiles",
+                 "windows")
+PROFILE_ENTRY_KEYS = ("duration", "parameters", "trajectory")
+MAX_STEPS = 1e12                # control steps of one run (far beyond any memory)
+
+
+def _refuse_unknown(where, data, known):
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; expected "
+                         f"{', '.join(known)}")
 
 
 def _is_number(x):
@@ -59,6 +71,8 @@ def check_trajectory(where, trajectory):
     if not isinstance(trajectory, dict):
         raise ValueError(f"{where}: trajectory must be an object, got {trajectory!r}")
     kind = check_choice(f"trajectory kind in {where}", trajectory.get("kind"), TRAJECTORY_KEYS)
+    _refuse_unknown(f"{where}, {kind} trajectory", trajectory,
+                    ("kind", *TRAJECTORY_KEYS[kind], *OPTIONAL_TRAJECTORY_KEYS))
     for key, shape in TRAJECTORY_KEYS[kind].items():
         if key not in trajectory:
             raise ValueError(f"{where}: a {kind} trajectory needs {key!r}")
@@ -68,25 +82,33 @@ def check_trajectory(where, trajectory):
             _check_value(where, key, trajectory[key], shape)
 
 
-def _check_scenario_file(path, data):
+def _check_scenario_file(path, data, profiles):
     if not isinstance(data, dict):
         raise ValueError(f"scenario file {path} lacks the key 'name' (it holds no JSON object)")
     for key in ("name", "description", "trajectory"):
         if key not in data:
             raise ValueError(f"scenario file {path} lacks the key {key!r}")
+    _refuse_unknown(f"scenario file {path}", data, SCENARIO_KEYS)
+    for key in ("name", "description"):
+        if not isinstance(data[key], str) or not data[key].strip():
+            raise ValueError(f"scenario file {path}: {key!r} must be a non-empty string")
     for key in ("parameters", "profiles", "windows"):
         if not isinstance(data.get(key, {}), dict):
             raise ValueError(f"scenario file {path}: {key!r} must be an object")
     for name, spec in data.get("profiles", {}).items():
+        if name not in profiles:
+            raise ValueError(f"scenario file {path}: profiles.{name}: unknown profile; expected "
+                             f"one of {', '.join(profiles)}")
         if not isinstance(spec, dict) or not isinstance(spec.get("parameters", {}), dict) \
                 or not isinstance(spec.get("trajectory", {}), dict):
             raise ValueError(f"scenario file {path}: profiles.{name} must be an object with "
                              "optional 'parameters' and 'trajectory' objects")
+        _refuse_unknown(f"scenario file {path}: profiles.{name}", spec, PROFILE_ENTRY_KEYS)
     for name, span in data.get("windows", {}).items():
         if not (isinstance(span, list) and len(span) == 2 and all(map(_is_number, span))
-                and 0 <= span[0] < span[1]):
+                and 0 <= span[0] < span[1] <= MAX_TIME):
             raise ValueError(f"scenario file {path}: windows.{name} must be [t0, t1] in s with "
-                             f"0 <= t0 < t1, got {span!r}")
+                             f"0 <= t0 < t1 <= {MAX_TIME:g}, got {span!r}")
 
 
 @dataclass
@@ -116,10 +138,47 @@ class RunConfig:
 
     # default look-ahead cap: the FMU's 1 s, or ten fix periods when T_M is long
     HORIZON_PERIODS = 10
-    UNITS = {"duration": "s", "T": "s", "T_M": "s", "frequency": "Hz", "p_tx": "W",
-             "horizon": "s", "t_d": "s", "t_d_hat": "s", "sigma_n": "m", "jitter": "s",
-             "dropout": ""}
-    MAY_BE_ZERO = ("t_d", "t_d_hat", "sigma_n", "jitter", "dropout")
+    # field -> (unit, lower bound: "> 0" or ">= 0", upper bound or None); every time is at most
+    # MAX_TIME, the other bounds are the controller FMU's own limits (physics/constants.py)
+    LIMITS = {"duration": ("s", "> 0", MAX_TIME), "T": ("s", "> 0", MAX_TIME),
+              "T_M": ("s", "> 0", MAX_TIME), "t_d": ("s", ">= 0", MAX_TIME),
+              "t_d_hat": ("s", ">= 0", MAX_TIME), "horizon": ("s", "> 0", None),
+              "jitter": ("s", ">= 0", MAX_TIME), "sigma_n": ("m", ">= 0", k.MAX_COORDINATE),
+              "frequency": ("Hz", "> 0", k.MAX_FREQUENCY), "p_tx": ("W", "> 0", None),
+              "q": ("", ">= 0", None), "dropout": ("", ">= 0", None)}
+    COUNTS = {"M": k.MAX_CELLS_PER_AXIS, "N": k.MAX_CELLS_PER_AXIS, "realizations": None}
+
+    @classmethod
+    def check_field(cls, name, value, label=None):
+        """Validate one field's value (``label``: how to name it, e.g. a command-line option);
+        returns it converted, or raises a ValueError naming ``label`` and the limits."""
+        label = label or name
+        if name in cls.COUNTS:
+            return check_count(label, value, cls.COUNTS[name])
+        if name == "seed":
+            if not (_is_number(value) and np.isfinite(value) and int(value) == value
+                    and value >= 0):
+                raise ValueError(f"{label} must be an integer >= 0, got {value!r}")
+            return int(value)
+        if name == "r_tx":
+            r_tx = check_vector(label, value, "m", k.MAX_COORDINATE)
+            if not np.any(r_tx):
+                raise ValueError(f"{label} must not be the RIS centre (0, 0, 0): the BS points "
+                                 "its beam at the RIS centre from r_tx")
+            return tuple(float(x) for x in r_tx)
+        if name in cls.LIMITS:
+            unit, lower, upper = cls.LIMITS[name]
+            value = check_positive(label, value, unit, allow_zero=lower == ">= 0")
+            if name == "dropout" and value >= 1:
+                raise ValueError(f"{label} must be a probability in [0, 1), got {value!r}")
+            if upper is not None and value > upper:
+                raise ValueError(f"{label} must be <= {upper:g}{' ' + unit if unit else ''}, "
+                                 f"got {value!r}")
+            return value
+        if name in ("power", "reflection"):
+            return check_choice(f"{name} model", value,
+                                POWER_MODELS if name == "power" else REFLECTION_MODELS)
+        raise ValueError(f"unknown run parameter {name}")
 
     def __post_init__(self):
         if self.t_d_hat is None:
@@ -127,20 +186,16 @@ class RunConfig:
         if self.horizon is None and _is_number(self.T_M):
             self.horizon = max(k.HORIZON, self.HORIZON_PERIODS * self.T_M)
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.type in (float, int) and not _is_number(value):
-                raise ValueError(f"{f.name} must be a number, got {value!r}")
-        if not (isinstance(self.r_tx, (list, tuple)) and all(map(_is_number, self.r_tx))):
-            raise ValueError(f"r_tx must have 3 components (m), got {self.r_tx!r}")
-        for name, unit in self.UNITS.items():
-            check_positive(name, getattr(self, name), unit, allow_zero=name in self.MAY_BE_ZERO)
-        check_choice("power model", self.power, POWER_MODELS)
-        check_choice("reflection model", self.reflection, REFLECTION_MODELS)
-        for name in ("M", "N", "realizations"):
-            setattr(self, name, check_count(name, getattr(self, name)))
-        self.r_tx = tuple(float(x) for x in self.r_tx)
-        if len(self.r_tx) != 3:
-            raise ValueError("r_tx must have 3 components (m)")
+            setattr(self, f.name, self.check_field(f.name, getattr(self, f.name)))
+        if self.M * self.N > k.MAX_CELLS:
+            raise ValueError(f"M * N must be <= {k.MAX_CELLS} (the controller FMU's limit), got "
+                             f"{self.M} x {self.N}")
+        if not self.duration / self.T <= MAX_STEPS:
+            raise ValueError(f"duration / T must be at most {MAX_STEPS:g} control steps, got "
+                             f"{self.duration:g} s / {self.T:g} s")
+        if self.duration < self.T:
+            raise ValueError(f"duration must be at least one control period T = {self.T:g} s, "
+                             f"got {self.duration:g} s (the run would have no step)")
 
     @property
     def n_steps(self):
@@ -164,13 +219,21 @@ def shipped_names(folder):
 
 def data_file(name, folder, what):
     """A path to a ``.json`` file, or the shipped ``folder/<name>.json``; ValueError naming the
-    shipped ones otherwise (``what``: "scenario", "study")."""
+    shipped ones otherwise (``what``: "scenario", "study"). A name that looks like a path (it
+    has a folder part or ends in .json) must be an existing regular file."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"no {what} given (a name or a path to a {what} .json file)")
     path = Path(name)
-    if path.suffix == ".json" and path.exists():
-        return path
     shipped = Path(folder) / f"{name}.json"
-    if shipped.exists():
+    if path.parent == Path(".") and path.suffix != ".json" and shipped.is_file():
         return shipped
+    if path.suffix == ".json" or path.parent != Path(".") or path.exists():
+        if not path.exists():
+            raise ValueError(f"{what} file {path}: no such file")
+        if not path.is_file():
+            raise ValueError(f"{what} file {path}: not a regular file (a folder, a FIFO or a "
+                             "device)")
+        return path
     raise ValueError(f"unknown {what} {name!r}; available: {', '.join(shipped_names(folder))} "
                      f"(or a path to a {what} .json file)")
 
@@ -272,7 +335,7 @@ def load_scenario(name, profile=DEFAULT_PROFILE, trajectory=None, **overrides):
     check_choice("profile", profile, tuple(profiles))
     path = data_file(name, SCENARIO_DIR, "scenario")
     data = read_json(path, "scenario file")
-    _check_scenario_file(path, data)
+    _check_scenario_file(path, data, profiles)
     specific = data.get("profiles", {}).get(profile, {})
     check_trajectory(f"scenario file {path}", data["trajectory"])
     traj = {**data["trajectory"], **specific.get("trajectory", {}), **(trajectory or {})}

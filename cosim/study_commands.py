@@ -8,11 +8,22 @@ from pathlib import Path
 from ..physics import constants as k
 from ..physics.checks import check_choice, check_count, check_positive
 from .delay_analysis import run_analysis, table_markdown
+from .files import output_folder
 from .results_report import run_report
 from .run import ENGINES
+from .scenarios import MAX_TIME, RunConfig
 from .sweep.execute import run_sweep
 from .sweep.store import summary_table
-from .sweep.study import available_studies, load_study
+from .sweep.study import MAX_POINTS, available_studies, load_study
+
+QUICK_REPORT_DIR = Path("out") / "results-quick"
+FULL_REPORT_DIR = Path("docs") / "results"
+
+
+def _max_points(args):
+    """``--max-points`` (default :data:`MAX_POINTS`), checked."""
+    value = args.max_points
+    return MAX_POINTS if value is None else check_count("--max-points", value)
 
 
 def sweep(args):
@@ -24,10 +35,12 @@ def sweep(args):
             study = load_study(name)
             print(f"{name:<14} {study.figure:<14} {study.description}")
         return
-    study = load_study(args.study, quick=args.quick)
+    max_points = _max_points(args)
+    study = load_study(args.study, quick=args.quick, max_points=max_points)
     out = Path(args.out) if args.out else Path("out") / "studies" / study.name
     result = run_sweep(study, out, engine=args.engine, workers=args.workers,
-                       scheduler=args.scheduler, progress=not args.no_progress)
+                       scheduler=args.scheduler, progress=not args.no_progress,
+                       force=args.force)
     print(f"{study.name} ({study.figure or 'study'}, engine {args.engine}): "
           f"{len(result.records)} points ({result.ran} run, {result.skipped} reused) "
           f"in {result.wall_s:.1f} s")
@@ -41,11 +54,14 @@ def delay_analysis(args):
     """``ris-cosim delay-analysis``: the predictors as filters, figures and table."""
     args.tm = k.T_M if args.tm is None else args.tm
     args.td = k.T_D if args.td is None else args.td
-    check_positive("--tm", args.tm, "s")
-    check_positive("--td", args.td, "s")
+    for flag, value in (("--tm", args.tm), ("--td", args.td)):
+        check_positive(flag, value, "s")
+        if value > MAX_TIME:
+            raise ValueError(f"{flag} must be <= {MAX_TIME:g} s, got {value!r}")
     for s in args.sigma_n:
-        check_positive("--sigma-n", s, "m", allow_zero=True)
-    result = run_analysis(args.out, T_M=args.tm, t_d=args.td, sigma_values=tuple(args.sigma_n))
+        RunConfig.check_field("sigma_n", s, "--sigma-n")
+    with output_folder(args.out) as out:
+        result = run_analysis(out, T_M=args.tm, t_d=args.td, sigma_values=tuple(args.sigma_n))
     print(table_markdown(result["rows"]))
     print(f"wrote {', '.join(str(p) for p in result['figures'])}, {result['table_csv']}, "
           f"{result['table_md']}")
@@ -62,6 +78,8 @@ def report(args):
         if unknown:
             raise ValueError(f"unknown study {', '.join(unknown)}; available: "
                              f"{', '.join(available_studies())}")
-    path = run_report(args.out, quick=args.quick, engine=args.engine, workers=args.workers,
-                      scheduler=args.scheduler, studies=studies, progress=not args.no_progress)
-    print(f"wrote {path} (results in {args.out})", file=sys.stdout)
+    out = args.out or (QUICK_REPORT_DIR if args.quick else FULL_REPORT_DIR)
+    path = run_report(out, quick=args.quick, engine=args.engine, workers=args.workers,
+                      scheduler=args.scheduler, studies=studies, progress=not args.no_progress,
+                      force=args.force, max_points=_max_points(args))
+    print(f"wrote {path} (results in {out})", file=sys.stdout)

@@ -8,31 +8,64 @@ with ``#``, and start with a header line naming the columns.
 
 import csv
 import json
+import os
+import stat
 from pathlib import Path
 
 import numpy as np
 
 COMMENT = "#"
+MAX_FILE_BYTES = 64 * 2**20     # larger data files are refused (the shipped ones are < 1 MiB)
 
 
 def read_text(path, what="file"):
-    """The text of ``path``; ValueError "cannot read <what> <path>: <why>" if it cannot be read."""
+    """The text of ``path``; ValueError "cannot read <what> <path>: <why>" if it cannot be read.
+
+    Only regular files are read (a FIFO would block, a device such as /dev/zero never end),
+    and at most :data:`MAX_FILE_BYTES`.
+    """
     path = Path(path)
     try:
-        return path.read_text(encoding="utf-8-sig")
+        if not path.exists():
+            raise ValueError(f"cannot read {what} {path}: no such file")
+        if not stat.S_ISREG(path.stat().st_mode):
+            raise ValueError(f"cannot read {what} {path}: not a regular file (a folder, a FIFO "
+                             "or a device)")
+        # O_NONBLOCK: should the path become a FIFO after the check, opening it does not block
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        with os.fdopen(fd, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ValueError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"cannot read {what} {path}: not UTF-8 text") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ValueError(f"cannot read {what} {path}: larger than {MAX_FILE_BYTES // 2**20} MiB")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"cannot read {what} {path}: not UTF-8 text (byte {exc.start})") from None
+
+
+class _NotJSON(ValueError):
+    pass
+
+
+def _not_json(constant):
+    # Python's json module reads NaN and Infinity, which JSON does not have
+    raise _NotJSON(constant)
 
 
 def read_json(path, what="JSON file"):
     """The parsed content of a JSON file; a ValueError if it cannot be read or is not JSON."""
     text = read_text(path, what)
     try:
-        return json.loads(text)
+        return json.loads(text, parse_constant=_not_json)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{what} {path} is not valid JSON: {exc}") from None
+    except _NotJSON as exc:
+        raise ValueError(f"{what} {path} is not valid JSON: it holds {exc}, which JSON does not "
+                         "have") from None
+    except RecursionError:
+        raise ValueError(f"{what} {path} is nested too deeply to be a data file") from None
 
 
 def _header_field(name):

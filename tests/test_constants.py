@@ -1,7 +1,7 @@
 """The C FMU and the Python reference use the same numbers: every constant of
-fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the ladder length of
-kalman.h, log(2 pi) of kalman_filter.c, the numerical constants of phase.h that have a meaning
-outside it) equals its twin in Python, and a C constant without a twin fails this test until one
+fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the LUT format's
+limits of lut.h, the ladder length of kalman.h, log(2 pi) of kalman_filter.c, the numerical
+constants of phase.h that have a meaning outside it) equals its twin in Python, and a C constant without a twin fails this test until one
 is named here."""
 
 import re
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from ris_predictive_control.controller import fmu
+from ris_predictive_control.controller import lut
 from ris_predictive_control.controller.lut import LUT_COLUMNS
 from ris_predictive_control.controller.observer import MODE_NUMBERS
 from ris_predictive_control.physics import constants as k
@@ -39,6 +40,7 @@ TWINS = {
     "DEFAULT_FORGET": k.FORGET, "DEFAULT_ANCHOR": k.ANCHOR, "DEFAULT_ANCHOR_CV": k.ANCHOR_CV,
     "BANK_SIZE": k.BANK_SIZE, "LADDER_LENGTH": len(k.CV_LADDER),
     "LOG_TWO_PI": float(np.log(2.0 * np.pi)),
+    "LUT_MAX_LINE": lut.LUT_MAX_LINE, "LUT_MAX_FILE_SIZE": lut.LUT_MAX_FILE_SIZE,
 }
 C_ONLY = {
     "CONSTANTS_H": "include guard",
@@ -67,7 +69,7 @@ def defines(path, names=None):
 
 C_CONSTANTS = {**defines(SOURCE / "constants.h"),
                **defines(SOURCE / "config.h", {"FMI2_M", "FMI2_N"}),
-               **defines(SOURCE / "lut.h", {"LUT_HEADER"}),
+               **defines(SOURCE / "lut.h", {"LUT_HEADER", "LUT_MAX_LINE", "LUT_MAX_FILE_SIZE"}),
                **defines(SOURCE / "kalman.h", {"LADDER_LENGTH"}),
                **defines(SOURCE / "kalman_filter.c", {"LOG_TWO_PI"})}
 

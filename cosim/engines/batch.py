@@ -28,7 +28,7 @@ from ...physics.checks import check_count
 from ...physics.constants import MOD_LIMIT
 from ...plant.backscatter import dbm
 from ...plant.delay import delay_steps, delayed_index
-from ..realization import Realization, draw, realization_seeds
+from ..realization import Realization, check_path, draw, realization_seeds
 from .reference import CACHE_CELLS, CHUNK_CELLS, Plant, predicted_positions
 
 KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
@@ -183,8 +183,11 @@ class BatchEngine:
         """Yield (r, :class:`Realization`) as blocks of realizations complete."""
         cfg = self.scenario.config
         applied = delayed_index(cfg.n_steps, delay_steps(cfg.t_d, cfg.T))
-        shared = None if self.scenario.stochastic else _Trajectory(
-            self.plant, self.scenario.true_positions()[1], keep=True)
+        shared = None
+        if not self.scenario.stochastic:
+            t, p = self.scenario.true_positions()
+            check_path(self.scenario, t, p)     # before the channel terms are computed from it
+            shared = _Trajectory(self.plant, p, keep=True)
         seeds = realization_seeds(cfg)
         blocks = [range(i, min(i + _BLOCK, cfg.realizations))
                   for i in range(0, cfg.realizations, _BLOCK)]

@@ -19,8 +19,8 @@ from ...plant.backscatter import Backscatter, Channel
 from ...plant.blocks import Block, System
 from ...plant.delay import DelayLine, delay_steps
 from ...plant.localizer import Localizer
-from ...plant.motion import AccelerationSource, PositionSource, UEMotion
-from ..realization import Realization, realization_seeds
+from ...plant.motion import AccelerationSource, PositionSource, UEMotion, integrate_motion
+from ..realization import Realization, check_path, realization_seeds
 
 
 class ReferenceController(Block):
@@ -108,6 +108,9 @@ def build_loop(scenario, modes, controller=None, lut=None, realization=0):
     geometry = RISGeometry(cfg.M, cfg.N, cfg.frequency)
     controller = controller or python_controller(cfg, lut)
     motion = scenario.motion(trajectory_rng)
+    path = integrate_motion(motion[1], motion[2], cfg.T)[0] if motion[0] == "acceleration" \
+        else motion[1]
+    check_path(scenario, scenario.step_times(), path)    # before any block computes with it
     if motion[0] == "acceleration":
         blocks = [AccelerationSource(motion[2]), UEMotion(motion[1], cfg.T)]
         links = [("accel.u", "ue.u")]

@@ -19,15 +19,19 @@ several times the controller's own work at 30 x 30. Inputs keep their values bet
 """
 
 import shutil
+import sys
 import tempfile
+import weakref
 from functools import partial
 from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint32, c_void_p
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException, printLogMessage
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi3 import FMU3Slave
+from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
@@ -46,6 +50,61 @@ class _Buffer:
         self.nvr, self.n_values = c_size_t(len(self.vr)), c_size_t(n_values)
 
 
+def _dispatch_fmi2_message(environment, name, status, category, message):
+    log = _FMI2_LOGS.get(environment or 0)
+    if log is None:                 # an FMU on fmpy's default callbacks: fmpy's own printing
+        printLogMessage(environment, name, status, category, message)
+    else:
+        log.record(name, status, message)
+
+
+# fmpy formats FMI 2's variadic messages in a C proxy that keeps ONE Python logger in a global:
+# that logger must live as long as the process, so it is this module-level dispatcher, which
+# hands each message to the FMULog named by the instance's componentEnvironment.
+_FMI2_LOGS = weakref.WeakValueDictionary()
+_FMI2_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_fmi2_message)
+_FMI2_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FMI2_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+class FMULog:
+    """Where the controller FMUs' log messages go: errors are kept, to become the one-line error
+    the user sees (fmpy's default logger would print them to stdout, apart from the exception);
+    warnings go to stderr."""
+
+    ERROR = 3           # fmi2Error / fmi3Error
+
+    def __init__(self):
+        self.errors = []
+        self._key = id(self)
+        _FMI2_LOGS[self._key] = self
+        self._fmi2 = fmi2CallbackFunctions(logger=_FMI2_LOGGER, allocateMemory=_FMI2_ALLOCATE,
+                                           freeMemory=_FMI2_FREE, componentEnvironment=self._key)
+        addLoggerProxy(byref(self._fmi2))
+
+    def record(self, name, status, message):
+        """Keep an error's message; print a warning's on stderr."""
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        if status >= self.ERROR:
+            self.errors.append(text)
+        elif status > 0:
+            instance = name.decode("utf-8", "replace") if isinstance(name, bytes) else name
+            print(f"controller FMU {instance}: warning: {text}", file=sys.stderr)
+
+    def fmi2_callbacks(self):
+        """The FMI 2 callback structure that logs here (it lives as long as this object)."""
+        return self._fmi2
+
+    def fmi3_logger(self, instance):
+        """An FMI 3 ``logMessage`` function for the instance named ``instance``."""
+        return lambda _env, status, _category, message: self.record(instance, status, message)
+
+    def refusal(self, exc):
+        """A ValueError for an FMI call that failed: the FMU's own message when it gave one."""
+        reason = self.errors[-1] if self.errors else "it logged no reason"
+        return ValueError(f"the controller FMU refused the run: {reason} ({exc})")
+
+
 class ControllerFMU:
     """One controller FMU instance driven through fmpy's low-level API.
 
@@ -61,6 +120,8 @@ class ControllerFMU:
         are set.
     name : str
         Instance name.
+    log : FMULog, optional
+        Where the FMU's messages go (default: fmpy's logger, which prints them).
 
     The per-step path is :meth:`step`; it calls the FMU's C functions with arguments bound once
     (``functools.partial`` over new ctypes function objects: fmpy keeps its own, with their
@@ -68,7 +129,7 @@ class ControllerFMU:
     a status above Warning, as fmpy does.
     """
 
-    def __init__(self, unzipdir, model, parameters, name="controller", start_time=0.0):
+    def __init__(self, unzipdir, model, parameters, name="controller", start_time=0.0, log=None):
         self.model = model
         self.fmi3 = model.fmiVersion.startswith("3")
         cls = FMU3Slave if self.fmi3 else FMU2Slave
@@ -76,16 +137,26 @@ class ControllerFMU:
                        modelIdentifier=model.coSimulation.modelIdentifier, instanceName=name)
         self._vars = {v.name: v for v in model.modelVariables}
         self.size = int(parameters.get("M", 30)) * int(parameters.get("N", 30))
-        self.fmu.instantiate()
-        if self.fmi3:
-            if "M" in parameters or "N" in parameters:
-                self._set_structural(parameters)
-            self.fmu.enterInitializationMode(startTime=start_time)
+        if log is None:
+            self.fmu.instantiate()
+        elif self.fmi3:     # FMI 3 logs nothing with loggingOn false: ask for the errors only
+            self.fmu.instantiate(loggingOn=True, logMessage=log.fmi3_logger(name))
+            self.fmu.setDebugLogging(True, ["logStatusError"])
         else:
-            self.fmu.setupExperiment(startTime=start_time)
-            self.fmu.enterInitializationMode()
-        self._set_parameters(parameters)
-        self.fmu.exitInitializationMode()
+            self.fmu.instantiate(callbacks=log.fmi2_callbacks())
+        try:
+            if self.fmi3:
+                if "M" in parameters or "N" in parameters:
+                    self._set_structural(parameters)
+                self.fmu.enterInitializationMode(startTime=start_time)
+            else:
+                self.fmu.setupExperiment(startTime=start_time)
+                self.fmu.enterInitializationMode()
+            self._set_parameters(parameters)
+            self.fmu.exitInitializationMode()
+        except BaseException:
+            self.fmu.freeInstance()          # a refused set-up leaves no instance behind
+            raise
         self._fix = _Buffer(self._refs("y", 3) + self._refs("y_time", 1), 4)
         self._outputs = _Buffer(self._refs("r_hat", 3) + self._refs("V", self.size), 3 + self.size)
         self._r_hat, self._V = self._outputs.values[:3], self._outputs.values[3:]
@@ -254,6 +325,7 @@ class FMUEngine:
         """Yield (r, :class:`Realization`) for every realization, in order."""
         cfg = self.scenario.config
         python = python_controller(cfg, self.lut)
+        log = FMULog()
         unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
         try:
             extract(str(self.path), unzipdir)
@@ -266,12 +338,14 @@ class FMUEngine:
                     inst = ControllerFMU(unzipdir, self.model, dict(
                         mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
                         r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon,
-                        **self._kalman_parameters()), name=name)
+                        **self._kalman_parameters()), name=name, log=log)
                     instances.append(inst)
                     return FMUController(inst, cfg.T, name)
                 try:
                     system = build_loop(self.scenario, self.modes, controller, self.lut, r)
                     realization = run_loop(system, self.scenario, self.modes)
+                except FMICallException as exc:
+                    raise log.refusal(exc) from None
                 finally:
                     for inst in instances:
                         inst.close()

@@ -5,7 +5,10 @@
 
 #include <stddef.h>
 
+/* The file format (docs/fmu.md, "The LUT file"), the same in controller/lut.py: */
 #define LUT_HEADER "phase_rad,voltage_V"
+#define LUT_MAX_LINE 4096           /* bytes of a line, without its LF or CR LF */
+#define LUT_MAX_FILE_SIZE 67108864  /* bytes (64 MiB, physics/datafiles.py's read_text limit) */
 
 typedef struct {
     size_t L;

@@ -7,6 +7,15 @@
 #include "cosimulation.h"
 
 #define FMU_STATE_MAGIC 0x52495346u
+/* An instance starts with INSTANCE_MAGIC from instantiation until it is freed; then
+   FREED_INSTANCE_MAGIC is written over it. API calls check it (isInstance) so that a freed
+   instance, an FMU state or some other pointer passed as the instance is refused instead of
+   used. Best effort: once freed, the block belongs to the allocator, which may write its own
+   bookkeeping over the magic (still refused) or hand the block out again (an instance
+   instantiated at the same address is live again: a stale handle then reaches it). Reading the
+   magic of a freed block is itself a use after free, which ASan and valgrind report. */
+#define INSTANCE_MAGIC 0x52495349u        /* "RISI" */
+#define FREED_INSTANCE_MAGIC 0x44454144u  /* "DEAD" */
 #define FMU_STATE_FORMAT 3u   /* 3: the FMI version in the header, no trailing bytes */
 #define LOG_BUFFER_SIZE 2048
 
@@ -215,13 +224,21 @@ ModelInstance *createModelInstance(const ModelInstance *prototype,
     comp->time = 0.0;
     comp->isDirtyValues = true;
     setStartValues(comp);
+    comp->magic = INSTANCE_MAGIC;
     logEvent(comp, "Instantiated (resources: %s).", comp->resourcePath ? comp->resourcePath
                                                                         : "none given");
     return comp;
 }
 
+bool isInstance(const ModelInstance *comp) {
+    return comp && comp->magic == INSTANCE_MAGIC;
+}
+
 void freeModelInstance(ModelInstance *comp) {
     ModelInstance host = *comp;
+    /* first, so that a call from within the host's freeMemory is refused too; volatile, so
+       that the compiler keeps this store to a block that is about to be freed */
+    *(volatile uint32_t *)&comp->magic = FREED_INSTANCE_MAGIC;
     freeModelData(comp, &comp->modelData);
     freeMemory(&host, comp->instanceName);
     freeMemory(&host, comp->resourcePath);

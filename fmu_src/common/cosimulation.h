@@ -11,6 +11,7 @@
 ModelInstance *createModelInstance(const ModelInstance *prototype,
                                    const char *instantiationToken, const char *resourcePath);
 void freeModelInstance(ModelInstance *comp);
+bool isInstance(const ModelInstance *comp);
 Status resetModelInstance(ModelInstance *comp);
 
 void logMessage(const ModelInstance *comp, Status status, LogCategory category,

@@ -9,9 +9,11 @@
 
 #define MASK_GET (InitializationMode | StepMode | Terminated)
 
+/* NULL, a freed instance or a foreign pointer: Error without a message (the logger is in the
+   instance, and the FMU keeps no global state to find another one) */
 #define BEGIN_FUNCTION(NAME, MASK) \
     ModelInstance *comp = (ModelInstance *)c; \
-    if (!comp) { \
+    if (!isInstance(comp)) { \
         return fmi2Error; \
     } \
     logCall(comp, "%s", NAME); \
@@ -27,7 +29,7 @@
 
 #define NOT_SUPPORTED(NAME, WHY) \
     ModelInstance *comp = (ModelInstance *)c; \
-    if (comp) { \
+    if (isInstance(comp)) { \
         logError(comp, "%s is not supported: %s.", NAME, WHY); \
     } \
     return fmi2Error
@@ -156,7 +158,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 
 void fmi2FreeInstance(fmi2Component c) {
     ModelInstance *comp = (ModelInstance *)c;
-    if (!comp) {
+    if (!isInstance(comp)) {    /* NULL, freed before or foreign: nothing to free */
         return;
     }
     logCall(comp, "fmi2FreeInstance");

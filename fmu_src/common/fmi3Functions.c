@@ -8,9 +8,11 @@
 
 #include "cosimulation.h"
 
+/* NULL, a freed instance or a foreign pointer: Error without a message (the logger is in the
+   instance, and the FMU keeps no global state to find another one) */
 #define BEGIN_FUNCTION(NAME, MASK) \
     ModelInstance *comp = (ModelInstance *)instance; \
-    if (!comp) { \
+    if (!isInstance(comp)) { \
         return fmi3Error; \
     } \
     logCall(comp, "%s", NAME); \
@@ -26,7 +28,7 @@
 
 #define NOT_SUPPORTED(NAME, WHY) \
     ModelInstance *comp = (ModelInstance *)instance; \
-    if (comp) { \
+    if (isInstance(comp)) { \
         logError(comp, "%s is not supported: %s.", NAME, WHY); \
     } \
     return fmi3Error
@@ -186,7 +188,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName,
 
 void fmi3FreeInstance(fmi3Instance instance) {
     ModelInstance *comp = (ModelInstance *)instance;
-    if (!comp) {
+    if (!isInstance(comp)) {    /* NULL, freed before or foreign: nothing to free */
         return;
     }
     logCall(comp, "fmi3FreeInstance");

@@ -63,6 +63,7 @@ typedef void *HostAllocate(size_t nobj, size_t size);
 typedef void HostFree(void *obj);
 
 typedef struct ModelInstance {
+    uint32_t magic;              /* INSTANCE_MAGIC while live (cosimulation.c, isInstance) */
     FMIVersion fmiVersion;
     char *instanceName;
     char *resourcePath;          /* resources folder with a trailing separator, or NULL */

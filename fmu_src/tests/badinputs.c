@@ -1,7 +1,8 @@
 /* Bad inputs and random call sequences for the fmpy-free harness (docs/reliability.md): each
    bad fix is rejected with a Warning and valid = false, a long dropout caps the look-ahead,
-   wrong calls are errors, and the outputs stay finite whatever the FMU is fed. Meant to run
-   under AddressSanitizer / UndefinedBehaviorSanitizer and valgrind (check_memory.sh). */
+   wrong calls are errors, a foreign or freed instance is refused, and the outputs stay finite
+   whatever the FMU is fed. Meant to run under AddressSanitizer / UndefinedBehaviorSanitizer and
+   valgrind (check_memory.sh): nothing here reads memory after giving it back to the allocator. */
 
 #include "harness.h"
 
@@ -390,4 +391,129 @@ void randomCalls(Harness *proto, const char *dir, long calls, unsigned long seed
     quiet = 0;
     printf("random calls: %ld, of them %ld OK, %ld Warning, %ld Error (where counted)\n", calls,
            counts[0], counts[1], counts[3]);
+}
+
+/* FMI 2 memory callbacks that keep what the FMU frees until releaseQuarantine(): a freed
+   instance can then be handed back to the FMU without a use after free in this process (ASan
+   and valgrind stay quiet), and what the FMU wrote into it is still there */
+#define QUARANTINE_SIZE 64
+static void *quarantine[QUARANTINE_SIZE];
+static size_t quarantined = 0;
+
+static void *quarantineCalloc(size_t nobj, size_t size) {
+    void *p = calloc(nobj, size);
+    allocations += p != NULL;
+    return p;
+}
+
+static void quarantineFree(void *p) {
+    if (!p) {
+        return;
+    }
+    allocations--;
+    if (quarantined < QUARANTINE_SIZE) {
+        quarantine[quarantined++] = p;
+    } else {
+        free(p);
+    }
+}
+
+static void releaseQuarantine(void) {
+    while (quarantined > 0) {
+        free(quarantine[--quarantined]);
+    }
+}
+
+/* every call a foreign or freed instance gets is refused (a free: nothing happens) */
+static void refusedCalls(Harness *h, void *instance, const char *what) {
+    double value = 0.0;
+    void *state = NULL;
+    const unsigned int vr = vr_t_d_hat;
+    if (h->version == 2) {
+        fmi2Real t = 0.0;
+        F2(fmi2FreeInstance)(instance);
+        CHECK(F2(fmi2DoStep)(instance, 0.0, T_STEP, fmi2True) == fmi2Error, "%s: DoStep", what);
+        CHECK(F2(fmi2GetReal)(instance, &vr, 1, &value) == fmi2Error, "%s: GetReal", what);
+        CHECK(F2(fmi2SetReal)(instance, &vr, 1, &value) == fmi2Error, "%s: SetReal", what);
+        CHECK(F2(fmi2Reset)(instance) == fmi2Error, "%s: Reset", what);
+        CHECK(F2(fmi2SetDebugLogging)(instance, fmi2True, 0, NULL) == fmi2Error, "%s: Debug",
+              what);
+        CHECK(F2(fmi2GetFMUstate)(instance, &state) == fmi2Error && !state, "%s: GetFMUstate",
+              what);
+        CHECK(F2(fmi2GetRealStatus)(instance, fmi2LastSuccessfulTime, &t) == fmi2Error,
+              "%s: GetRealStatus", what);
+        CHECK(F2(fmi2EnterEventMode)(instance) == fmi2Error, "%s: EnterEventMode", what);
+        F2(fmi2FreeInstance)(instance);
+    } else {
+        fmi3Boolean event, terminate, early;
+        fmi3Float64 last;
+        F3(fmi3FreeInstance)(instance);
+        CHECK(F3(fmi3DoStep)(instance, 0.0, T_STEP, fmi3True, &event, &terminate, &early, &last)
+              == fmi3Error, "%s: DoStep", what);
+        CHECK(F3(fmi3GetFloat64)(instance, &vr, 1, &value, 1) == fmi3Error, "%s: GetFloat64",
+              what);
+        CHECK(F3(fmi3SetFloat64)(instance, &vr, 1, &value, 1) == fmi3Error, "%s: SetFloat64",
+              what);
+        CHECK(F3(fmi3Reset)(instance) == fmi3Error, "%s: Reset", what);
+        CHECK(F3(fmi3EnterConfigurationMode)(instance) == fmi3Error, "%s: EnterConfiguration",
+              what);
+        CHECK(F3(fmi3GetFMUState)(instance, &state) == fmi3Error && !state, "%s: GetFMUState",
+              what);
+        CHECK(F3(fmi3EnterEventMode)(instance) == fmi3Error, "%s: EnterEventMode", what);
+        F3(fmi3FreeInstance)(instance);
+    }
+}
+
+/* FMI 2: an instance in Step Mode, freed, then freed again and stepped */
+static void useAfterFree(Harness *h, const char *dir) {
+    fmi2CallbackFunctions callbacks = {logger2, quarantineCalloc, quarantineFree, NULL, NULL};
+    const fmi2ValueReference vr[4] = {vr_y, vr_y + 1, vr_y + 2, vr_y_time};
+    const double fix[4] = {10.0, 50.0, -30.0, 0.0};
+    char uri[4096];
+    void *instance;
+    size_t kept;
+    uint32_t magic = 0;
+
+    snprintf(uri, sizeof(uri), "file://%s/resources", dir);
+    instance = F2(fmi2Instantiate)("freed", fmi2CoSimulation, GUID, uri, &callbacks, fmi2False,
+                                   fmi2False);
+    CHECK(instance != NULL, "instantiate with the quarantine");
+    F2(fmi2SetupExperiment)(instance, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    F2(fmi2EnterInitializationMode)(instance);
+    CHECK(F2(fmi2ExitInitializationMode)(instance) == fmi2OK, "initialise");
+    F2(fmi2SetReal)(instance, vr, 4, fix);
+    CHECK(F2(fmi2DoStep)(instance, 0.0, T_STEP, fmi2True) == fmi2OK, "a step before the free");
+    F2(fmi2FreeInstance)(instance);
+    kept = quarantined;
+    memcpy(&magic, instance, sizeof(magic));
+    CHECK(kept > 0 && magic == 0x44454144u, "the freed instance is not marked (0x%08X)",
+          (unsigned int)magic);
+    refusedCalls(h, instance, "freed instance");
+    CHECK(quarantined == kept, "a second free gave back %zu more blocks", quarantined - kept);
+    releaseQuarantine();
+}
+
+void misuse(Harness *proto, const char *dir) {
+    Harness copy = *proto;
+    Harness *h = &copy;
+    unsigned char *foreign = calloc(1, 65536);    /* never an instance: all zero */
+    void *state = NULL;
+    size_t nonzero = 0;
+
+    quiet = 1;
+    refusedCalls(h, foreign, "foreign instance");
+    for (size_t i = 0; i < 65536; i++) {
+        nonzero += foreign[i] != 0;
+    }
+    CHECK(nonzero == 0, "the FMU wrote %zu bytes into a foreign instance", nonzero);
+    free(foreign);
+    CHECK(instantiate(h, dir, "state as instance", 3, NULL, 30, 30), "instantiate");
+    CHECK(getState(h, &state) == 0, "get state");
+    refusedCalls(h, state, "an FMU state as the instance");
+    freeState(h, &state);
+    if (h->version == 2) {
+        useAfterFree(h, dir);
+    }
+    freeInstance(h);
+    quiet = 0;
 }

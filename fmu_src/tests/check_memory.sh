@@ -6,9 +6,11 @@
 # 1. builds fmu_src twice: plain (the CMake defaults) and with
 #    -fsanitize=address,undefined -fno-sanitize-recover=all;
 # 2. AddressSanitizer + UndefinedBehaviorSanitizer + LeakSanitizer: the C harness on both FMI
-#    versions (normal run, FMU states, bad inputs, random calls; also the imm and adaptive
-#    modes), the 10^7-step Kalman soak; then a representative fmpy-driven pytest subset against
-#    the sanitizer FMUs, with libasan preloaded into Python;
+#    versions (normal run, FMU states, bad inputs, a foreign and a freed instance handed back
+#    through quarantining memory callbacks, random calls; also the imm and adaptive modes), the
+#    10^7-step Kalman soak; then a representative fmpy-driven pytest subset against the
+#    sanitizer FMUs, with libasan preloaded into Python (the LUT-format vectors included; the
+#    FMI 3 double-free test, a real use after free, skips itself there);
 # 3. valgrind memcheck: the harness on the plain build (every leak kind is an error), and a short
 #    fmpy-driven run (cosim-like steps with bad inputs and FMU states).
 #
@@ -103,6 +105,7 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
     "$python" -m pytest -q -p no:cacheprovider --rootdir "$root" \
         "$root/tests/fmu/test_fmu_reliability.py" "$root/tests/fmu/test_fmu_behaviour.py" \
         "$root/tests/fmu/test_fmu_properties.py" "$root/tests/fmu/test_fmu_vectors.py" \
+        "$root/tests/fmu/test_fmu_lut_files.py" \
         "$root/tests/fmu/test_fmu_kalman.py::test_fmu_state_carries_the_whole_filter" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps"; then

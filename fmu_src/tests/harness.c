@@ -5,9 +5,10 @@
 
    It runs a UE1-like track (fix every 100 steps of 1 ms), saves and serializes the FMU state
    half-way, replays the second half from both and checks the outputs are identical, exercises
-   error paths, bad inputs (badinputs.c) and random call sequences (fuzz calls, default 20000),
-   replays the shared test vectors the FMU ships in extra/ (vectors.c) and prints a checksum and
-   the time per step. Exit status 0: all checks passed. */
+   error paths, bad inputs, misuse of the instance handle (badinputs.c) and random call
+   sequences (fuzz calls, default 20000), replays the shared test vectors the FMU ships in
+   extra/ (vectors.c) and prints a checksum and the time per step. Exit status 0: all checks
+   passed. */
 
 #include "harness.h"
 
@@ -304,6 +305,7 @@ int main(int argc, char *argv[]) {
         freeInstance(&small);
     }
     badInputs(h, argv[2]);
+    misuse(h, argv[2]);
     randomCalls(h, argv[2], calls, 1);
     checkVectors(h, argv[2]);
     if (h->version == 2) {

@@ -71,5 +71,6 @@ int step(Harness *h, long k, double out[]);
 void badInputs(Harness *h, const char *dir);
 void randomCalls(Harness *h, const char *dir, long calls, unsigned long seed);
 void checkVectors(Harness *h, const char *dir);
+void misuse(Harness *h, const char *dir);
 
 #endif /* HARNESS_H */

@@ -1,10 +1,22 @@
 """Phase-to-voltage LUT (docs/physics.md section 3) and its file format."""
 
+import importlib.util
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from ris_predictive_control.physics import cell
-from ris_predictive_control.controller.lut import DEFAULT_LUT_FILE, PhaseLUT, bin_centres
+from ris_predictive_control.physics import cell, datafiles
+from ris_predictive_control.controller.lut import (DEFAULT_LUT_FILE, LUT_MAX_FILE_SIZE, PhaseLUT,
+                                                   bin_centres, read_lut)
+
+REPO = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location(
+    "lut_files", REPO / "tests" / "vectors" / "lut_files" / "generate.py")
+lut_files = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(lut_files)
+LUT_CASES = lut_files.read_manifest()
 
 
 @pytest.fixture(scope="module")
@@ -83,3 +95,54 @@ def test_more_bins_than_the_fmu_indexes_are_rejected(monkeypatch):
     PhaseLUT(np.ones(8))
     with pytest.raises(ValueError, match="9 bins, more than 8"):
         PhaseLUT(np.ones(9))
+
+
+# the shared LUT-format vectors (tests/vectors/lut_files; the FMU: tests/fmu/test_fmu_lut_files.py)
+
+def same_doubles(a, b):
+    """Equal bit for bit (-0.0 is not 0.0)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.all(a.view(np.uint64) == b.view(np.uint64)))
+
+
+@pytest.mark.parametrize("case", LUT_CASES, ids=lambda case: case.path.name)
+def test_python_reader_follows_the_lut_vectors(case):
+    """Every vector gets the manifest's verdict: the voltages exactly, or a ValueError naming the
+    file and the line (Python's UTF-8 decoder, in read_text, names the file only)."""
+    if case.verdict == "accept":
+        assert same_doubles(read_lut(case.path), case.expected)
+        return
+    with pytest.raises(ValueError) as error:
+        read_lut(case.path)
+    message = str(error.value)
+    assert str(case.path) in message
+    if "not UTF-8 text" in message:
+        return
+    named = re.search(r", line (\d+): ", message)
+    assert (int(named.group(1)) if named else 0) == case.expected, message
+
+
+def test_lut_vectors_are_what_their_generator_writes():
+    """No editor or line-end conversion has touched the stored files."""
+    for name, data, *_ in lut_files.CASES:
+        assert (lut_files.HERE / name).read_bytes() == data, name
+    assert (lut_files.HERE / "MANIFEST.txt").read_text() == lut_files.manifest()
+    assert {p.name for p in lut_files.HERE.glob("*.csv")} == {c[0] for c in lut_files.CASES}
+
+
+def test_read_text_takes_a_lut_of_the_largest_size():
+    """read_text (which reads the file for Python) must not refuse a LUT the format allows;
+    lut.h's limits equal controller/lut.py's (tests/test_constants.py)."""
+    assert LUT_MAX_FILE_SIZE <= datafiles.MAX_FILE_BYTES
+
+
+def test_the_file_size_limit(tmp_path):
+    """A file of LUT_MAX_FILE_SIZE bytes is read; one byte more is refused before reading."""
+    path = tmp_path / "largest.csv"
+    voltages = lut_files.write_largest(path, LUT_MAX_FILE_SIZE)
+    assert path.stat().st_size == LUT_MAX_FILE_SIZE
+    assert same_doubles(read_lut(path), voltages)
+    with open(path, "ab") as f:
+        f.write(b"\n")
+    with pytest.raises(ValueError, match=f"larger than {LUT_MAX_FILE_SIZE} bytes"):
+        read_lut(path)

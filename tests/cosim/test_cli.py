@@ -32,7 +32,7 @@ def test_run_writes_summary_timeseries_and_plots(tmp_path, capsys):
     (["run", "ue9", "--engine", "reference"], "unknown scenario"),
     (["run", "ue1", "--td", "abc"], "--td"),
     (["run", "ue1", "--modes", "ops,kalman"], "kalman"),
-    (["run", "ue1", "--engine", "reference", "--tm", "-0.1"], "T_M"),
+    (["run", "ue1", "--engine", "reference", "--tm", "-0.1"], "--tm must be"),
     (["run", "ue1", "--profile", "best"], "profile"),
     (["frobnicate"], "invalid choice"),
 ])

@@ -101,3 +101,20 @@ def test_analysis_files_and_cli(tmp_path, capsys):
     assert "| ops | 20 | 1.2166 | 1.2166 |" in table and "kf-ca (sigma_n 0.5 m)" in table
     assert main(["delay-analysis", "--out", str(tmp_path), "--tm", "0"]) == 2
     assert "--tm must be a finite number > 0 s" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--tm", "1e308"], "--tm must be <= 1e+09 s"),
+    (["--td", "inf"], "--td must be a finite number > 0 s"),
+    (["--sigma-n", "1e300"], "--sigma-n must be <= 1e+06 m"),
+    (["--tm", "1e9"], "no delay analysis for T_M = 1e+09 s"),
+    (["--out", ""], "output folder must not be empty"),
+])
+def test_bad_delay_analysis_options_are_one_line(options, message, tmp_path, capsys):
+    """Each is one line naming the option, and the output folder it would create is gone."""
+    from ris_predictive_control.cosim.cli import main
+    argv = ["delay-analysis", "--out", str(tmp_path / "new" / "o")] + options
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err and "Traceback" not in err, err
+    assert not (tmp_path / "new").exists()

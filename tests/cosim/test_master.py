@@ -110,6 +110,25 @@ def test_missing_fmu_is_a_clear_cli_error(tmp_path, monkeypatch, capsys):
     assert "not found" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_an_fmu_refusal_is_one_error_with_the_fmus_message(fmi, tmp_path, capsys):
+    """A value the FMU refuses (here past the Python checks on purpose) becomes a ValueError
+    carrying the FMU's own message, which is not printed to stdout as well; the engine's
+    logger does not disturb FMUs that use fmpy's default callbacks afterwards."""
+    _fmu_or_skip(fmi)
+    scenario = load_scenario("ue1", duration=0.05)
+    scenario.config.r_tx = (2e6, 0.0, 0.0)
+    with pytest.raises(ValueError, match=r"refused the run: r_tx must have coordinates within "
+                                         r"\+/- 1e\+06 m, got \(2e\+06, 0, 0\)"):
+        simulate(scenario, ["ops"], "fmu", fmi_version=fmi)
+    assert capsys.readouterr().out == ""
+    unzipdir = fmu_engine.extract(str(fmu_path(fmi)), str(tmp_path))
+    instance = fmu_engine.ControllerFMU(unzipdir, fmu_engine.read_model_description(
+        str(fmu_path(fmi))), {"mode": "ops"})                  # fmpy's default logger
+    assert instance.step([1.0, 2.0, 3.0], 0.0, 0.0, 1e-3)[0].tolist() == [1.0, 2.0, 3.0]
+    instance.close()
+
+
 def test_fmu_command_lists_paths_versions_and_interface(capsys):
     _fmu_or_skip(2)
     _fmu_or_skip(3)

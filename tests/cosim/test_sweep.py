@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from ris_predictive_control.cosim.cli import main
+from ris_predictive_control.cosim.run import RunWarning
 from ris_predictive_control.cosim.sweep.execute import run_sweep
 from ris_predictive_control.cosim.sweep.store import read_records
 from ris_predictive_control.cosim.sweep.study import (available_studies, load_study, point_seed,
@@ -120,10 +121,12 @@ def test_interrupted_sweep_resumes_to_identical_results(tiny_reference, tmp_path
     assert len(read_records(tmp_path / "points.jsonl")) == 2
     with open(tmp_path / "points.jsonl", "a") as f:      # a writer killed mid-line
         f.write('{"key": "half a reco')
-    resumed = run_sweep(study_from_data(TINY), tmp_path, workers=1)
+    with pytest.warns(RunWarning, match="line 3: removed an incomplete last line"):
+        resumed = run_sweep(study_from_data(TINY), tmp_path, workers=1)
     assert resumed.ran == 4 and resumed.skipped == 2
     assert losses(resumed) == losses(tiny_reference)
-    assert len(read_records(tmp_path / "points.jsonl")) == 6
+    lines = (tmp_path / "points.jsonl").read_text().splitlines()
+    assert len(lines) == 6 and len(read_records(tmp_path / "points.jsonl")) == 6   # repaired
 
 
 def test_worker_processes_give_identical_results(tiny_reference, tmp_path):

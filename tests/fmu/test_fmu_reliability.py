@@ -7,9 +7,13 @@ A rejected fix is a dropout: the outputs equal the Python reference run without 
 
 import ctypes
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
+from fmpy import free
 from fmpy.fmi1 import FMICallException
 
 from ris_predictive_control.controller.predictor import ObserverPredictor, predict_run
@@ -437,6 +441,154 @@ def test_fmi3_null_arguments(controller):
     lib.fmi3FreeInstance(ctypes.c_void_p(instance))
     assert lib.fmi3InstantiateCoSimulation(null, token, null, 0, 0, 0, 0, null, 0, null, null,
                                            null) is None
+
+
+# a freed or foreign instance ----------------------------------------------------------------
+
+UNDER_ASAN = "libasan" in os.environ.get("LD_PRELOAD", "")
+FREED = 0x44454144       # "DEAD": cosimulation.c writes it over a freed instance's magic
+
+
+def refused_calls(lib, version, instance):
+    """Statuses of calls with ``instance`` that a live instance in Step Mode would take."""
+    p, one, zero = ctypes.c_void_p(instance), ctypes.c_size_t(1), ctypes.c_size_t(0)
+    vr, value, state = ctypes.c_uint(2), ctypes.c_double(0.02), ctypes.c_void_p()
+    ref = ctypes.byref
+    if version == 2:
+        lib.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                                   ctypes.c_int]
+        return {"DoStep": lib.fmi2DoStep(p, 0.0, T, 1),
+                "GetReal": lib.fmi2GetReal(p, ref(vr), one, ref(value)),
+                "SetReal": lib.fmi2SetReal(p, ref(vr), one, ref(value)),
+                "Terminate": lib.fmi2Terminate(p), "Reset": lib.fmi2Reset(p),
+                "SetDebugLogging": lib.fmi2SetDebugLogging(p, 1, zero, None),
+                "GetFMUstate": lib.fmi2GetFMUstate(p, ref(state)),
+                "EnterEventMode": lib.fmi2EnterEventMode(p)}
+    flags = [ctypes.c_bool() for _ in range(3)]
+    lib.fmi3DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
+                               ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
+                               ctypes.c_void_p]
+    return {"DoStep": lib.fmi3DoStep(p, 0.0, T, True, *map(ref, flags), ref(value)),
+            "GetFloat64": lib.fmi3GetFloat64(p, ref(vr), one, ref(value), one),
+            "SetFloat64": lib.fmi3SetFloat64(p, ref(vr), one, ref(value), one),
+            "Terminate": lib.fmi3Terminate(p), "Reset": lib.fmi3Reset(p),
+            "SetDebugLogging": lib.fmi3SetDebugLogging(p, True, zero, None),
+            "GetFMUState": lib.fmi3GetFMUState(p, ref(state)),
+            "EnterEventMode": lib.fmi3EnterEventMode(p)}
+
+
+def free_instance(lib, version, instance):
+    (lib.fmi2FreeInstance if version == 2 else lib.fmi3FreeInstance)(ctypes.c_void_p(instance))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_foreign_instance_is_refused(version, controller):
+    """A pointer that was never an instance (zeroed memory, an FMU state) gets Error from every
+    call, and freeing it does nothing; the live instance beside it is not disturbed."""
+    c = controller_at(controller, version)
+    lib = library(c.x)
+    foreign = (ctypes.c_uint64 * 8192)()                  # all zero, larger than an instance
+    state = c.fmu.getFMUstate() if version == 2 else c.fmu.getFMUState()
+    logged = len(c.messages)
+    for instance in (ctypes.addressof(foreign), state.value):
+        statuses = refused_calls(lib, version, instance)
+        assert set(statuses.values()) == {ERROR}, statuses
+        free_instance(lib, version, instance)
+    assert not any(foreign)
+    assert len(c.messages) == logged                      # no logger to be found: no message
+    (c.fmu.freeFMUstate if version == 2 else c.fmu.freeFMUState)(state)
+    c.set_fix([10.0, 50.0, -30.0], 0.0)
+    assert np.all(np.isfinite(c.outputs()["V"])) and c.valid()
+
+
+def test_fmi2_double_free_and_use_after_free_are_refused(extracted, check):
+    """FMI 2: freeing an instance twice, or stepping it after the free, is refused (Error, the
+    free a no-op) instead of a crash. The memory callbacks keep the freed blocks until the end,
+    so the FMU's look at the freed instance reads memory this process still owns (no undefined
+    behaviour in the test; it also runs under ASan)."""
+
+    class Quarantined(check.Controller):
+        def __init__(self, *args, **kwargs):
+            self.kept = []
+            super().__init__(*args, **kwargs)
+
+        def _free(self, pointer):
+            if pointer is not None:
+                self.bad_frees += pointer not in self.blocks
+                self.blocks.discard(pointer)
+                self.kept.append(pointer)
+
+    c = Quarantined(extracted(2), mode="opa")
+    try:
+        c.set_fix([10.0, 50.0, -30.0], 0.0)
+        c.outputs()
+        c.step(0.0, T)                                    # in use, in Step Mode
+        lib, instance = library(c.x), c.fmu.component
+        free_instance(lib, 2, instance)
+        kept, logged = len(c.kept), len(c.messages)
+        assert not c.blocks and not c.bad_frees           # every block given back, once
+        assert ctypes.c_uint32.from_address(instance).value == FREED
+        statuses = refused_calls(lib, 2, instance)
+        free_instance(lib, 2, instance)                   # the second free
+        assert set(statuses.values()) == {ERROR}, statuses
+        assert len(c.kept) == kept and not c.bad_frees    # nothing given back twice
+        assert len(c.messages) == logged
+    finally:
+        c.freed = True
+        c.fmu.freeLibrary()
+        for pointer in c.kept:
+            free(pointer)
+
+
+FMI3_USE_AFTER_FREE = """
+import ctypes, sys
+lib = ctypes.CDLL(sys.argv[1])
+LOG = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+messages = []
+log = LOG(lambda env, status, category, message: messages.append(message))
+lib.fmi3InstantiateCoSimulation.restype = ctypes.c_void_p
+lib.fmi3InstantiateCoSimulation.argtypes = [ctypes.c_char_p] * 3 + [ctypes.c_bool] * 4 + [
+    ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p, LOG, ctypes.c_void_p]
+lib.fmi3EnterInitializationMode.argtypes = [ctypes.c_void_p, ctypes.c_bool, ctypes.c_double,
+                                            ctypes.c_double, ctypes.c_bool, ctypes.c_double]
+lib.fmi3DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
+                           ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+flags, last = (ctypes.c_bool * 3)(), ctypes.c_double()
+def step(p):
+    return lib.fmi3DoStep(p, 0.0, 1e-3, True, ctypes.byref(flags, 0), ctypes.byref(flags, 1),
+                          ctypes.byref(flags, 2), ctypes.byref(last))
+def instantiate(name):
+    p = ctypes.c_void_p(lib.fmi3InstantiateCoSimulation(
+        name, sys.argv[2].encode(), sys.argv[3].encode(), 0, 1, 0, 0, None, 0, None, log, None))
+    lib.fmi3EnterInitializationMode(p, 0, 0.0, 0.0, 0, 0.0)
+    assert lib.fmi3ExitInitializationMode(p) == 0
+    return p
+freed = instantiate(b"freed")
+kept = instantiate(b"kept")     # a live block after it: the freed one is not the heap's top
+assert step(freed) == 0
+lib.fmi3FreeInstance(freed)
+logged = len(messages)
+lib.fmi3FreeInstance(freed)
+statuses = [step(freed), lib.fmi3Reset(freed), lib.fmi3Terminate(freed)]
+print("statuses after the free:", statuses, "messages:", len(messages) - logged)
+assert step(kept) == 0
+lib.fmi3FreeInstance(kept)
+"""
+
+
+@pytest.mark.skipif(UNDER_ASAN, reason="a real use after free, which ASan rightly reports: "
+                    "the plain build only")
+def test_fmi3_double_free_and_use_after_free_survive(extracted):
+    """FMI 3 (the FMU's own calloc / free): a second free and calls after the free are refused
+    and the process lives on - best effort, as long as the allocator keeps the freed block
+    mapped, which glibc does for an instance's size. In a child process, so that a crash fails
+    this test only."""
+    x = extracted(3)
+    binary = f"{x.dir}/binaries/x86_64-linux/RISController.so"
+    result = subprocess.run([sys.executable, "-c", FMI3_USE_AFTER_FREE, binary, x.md.guid,
+                             f"{x.dir}/resources/"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "statuses after the free: [3, 3, 3] messages: 0" in result.stdout, result.stdout
 
 
 # the valid output ----------------------------------------------------------------------------

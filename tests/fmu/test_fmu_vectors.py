@@ -9,7 +9,6 @@ import importlib.util
 import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from ris_predictive_control.controller.observer import MODE_NUMBERS
