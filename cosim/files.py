@@ -97,6 +97,8 @@ def output_folder(path):
     if not str(path).strip():
         raise ValueError("the output folder must not be empty (use --out . for this folder)")
     folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"cannot write to output folder {folder}: it exists and is not a folder")
     created = [p for p in (folder, *folder.parents) if not p.exists()]
     try:
         folder.mkdir(parents=True, exist_ok=True)

@@ -164,7 +164,7 @@ def test_output_path_is_a_file(tmp_path, capsys):
     target.write_text("keep me")
     status, err = run_cli(["run", "ue1", "--engine", "reference", "--duration", "0.01",
                            "--out", str(target)], capsys)
-    assert_one_line_error(status, err, "cannot write to output folder")
+    assert_one_line_error(status, err, "is not a folder")
     assert target.read_text() == "keep me"
 
 
