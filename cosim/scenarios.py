@@ -8,6 +8,7 @@ caller's explicit overrides. A profile therefore only sets defaults (docs/physic
 
 import copy
 import dataclasses
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -221,6 +222,7 @@ def data_file(name, folder, what):
     """A path to a ``.json`` file, or the shipped ``folder/<name>.json``; ValueError naming the
     shipped ones otherwise (``what``: "scenario", "study"). A name that looks like a path (it
     has a folder part or ends in .json) must be an existing regular file."""
+    name = os.fspath(name) if isinstance(name, os.PathLike) else name
     if not isinstance(name, str) or not name:
         raise ValueError(f"no {what} given (a name or a path to a {what} .json file)")
     path = Path(name)

@@ -34,10 +34,12 @@ def test_fmu_engine_equals_reference(name, sigma_n, fmi):
     ref = simulate(sc, MODES)
     fmu = simulate(sc, MODES, "fmu", fmi_version=fmi)
     for m in MODES[1:]:
+        # the powers: the engines sum the cells in other orders (per step / in chunks), so they
+        # agree to rounding; the settings themselves are bit-identical (docs/fmu.md)
         for window in ("whole", "settled"):
             assert fmu.losses_db[m][window] == pytest.approx(ref.losses_db[m][window], abs=1e-9)
-        np.testing.assert_allclose(fmu.r_hat[m], ref.r_hat[m], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(fmu.fix_y, ref.fix_y, rtol=0, atol=0)
+        np.testing.assert_array_equal(fmu.r_hat[m], ref.r_hat[m])
+    np.testing.assert_array_equal(fmu.fix_y, ref.fix_y)
     np.testing.assert_array_equal(fmu.fix_t, ref.fix_t)
 
 

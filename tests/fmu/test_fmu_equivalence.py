@@ -1,17 +1,27 @@
 """Both controller FMUs reproduce the Python reference controller, driven by fmpy's low-level API
-with the same fixes: r_hat (and v_hat, a_hat, T_A) to 1e-9, V to 1e-9 V (see docs/fmu.md for the
-LUT-boundary rule)."""
+with the same fixes, bit for bit, as docs/fmu.md promises for naive, OPS and OPA: r_hat, v_hat,
+a_hat, r_hat_std, T_A and every cell's V (``assert_array_equal``: the FMU's phases equal the
+reference's, so no LUT-boundary allowance is needed either)."""
+
+import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
 
+from ris_predictive_control.controller.beamformer import phases
 from ris_predictive_control.controller.lut import PhaseLUT
 from ris_predictive_control.controller.predictor import predict_run
 from ris_predictive_control.cosim.scenarios import load_scenario
+from ris_predictive_control.physics.constants import PI, TWO_PI
+from ris_predictive_control.physics.geometry import path_lengths
 from ris_predictive_control.plant.localizer import sample_fixes
 
 MODES = ("naive", "ops", "opa")
 VERSIONS = (2, 3)
+# phase.h's quotient estimate n = floor(x * PHASE_INV_TWO_PI + PHASE_QUOTIENT_BIAS)
+PHASE_INV_TWO_PI = 0.15915494309189535
+PHASE_QUOTIENT_BIAS = 9.313225746154785e-10
 SCENARIOS = ("ue1", "ue2-diesel", "ue2-electric", "ue3", "ue4")
 PATTERNS = {"regular": {}, "irregular": {"jitter": 0.03, "dropout": 0.25}}
 
@@ -22,12 +32,17 @@ def ue1_run():
     return t, p
 
 
-def assert_matches(fmu_out, ref, lut, geometry, r_tx, rows=None, check=None):
+def assert_matches(fmu_out, ref, lut, geometry, r_tx, rows=None):
+    """Every output of the steps ``rows`` equal to the reference's, bit for bit; V equal to the
+    LUT voltage of the reference phases at the reference r_hat (the geometry may differ from
+    the reference controller's default one)."""
     rows = np.arange(len(ref["T_A"])) if rows is None else rows
-    for key, tol in (("r_hat", check.R_HAT_TOL), ("v_hat", 1e-9), ("a_hat", 1e-9), ("T_A", 1e-12)):
-        np.testing.assert_allclose(fmu_out[key][rows], ref[key][rows], rtol=0, atol=tol,
-                                   err_msg=key)
-    return check.check_voltages(fmu_out["V"][rows], ref["r_hat"][rows], lut, geometry, r_tx)
+    for key in ("r_hat", "v_hat", "a_hat", "r_hat_std", "T_A"):
+        np.testing.assert_array_equal(fmu_out[key][rows], ref[key][rows], err_msg=key)
+    for start in range(0, len(rows), 500):
+        chunk = rows[start:start + 500]
+        expected = lut.voltage(phases(geometry, r_tx, ref["r_hat"][chunk]))
+        np.testing.assert_array_equal(fmu_out["V"][chunk], expected, err_msg="V")
 
 
 @pytest.mark.parametrize("pattern", PATTERNS)
@@ -44,10 +59,9 @@ def test_fixes_regular_and_irregular(version, mode, pattern, controller, extract
     out = c.run(fix_t, fix_y, t)
     ref = check.reference_run(mode, fix_t, fix_y, t, T_M=0.1, t_d_hat=0.02)
     vec = predict_run(mode, fix_y, fix_t, t, 0.1, 0.02)
-    np.testing.assert_allclose(out["r_hat"], vec["r_hat"], rtol=0, atol=check.R_HAT_TOL)
-    np.testing.assert_allclose(out["T_A"], vec["T_A"], rtol=0, atol=1e-12)
-    assert_matches(out, ref, extracted(version).lut, check.reference_geometry(), (100, -100, 0),
-                   check=check)
+    np.testing.assert_array_equal(out["r_hat"], vec["r_hat"])     # the vectorised reference
+    np.testing.assert_array_equal(out["T_A"], vec["T_A"])
+    assert_matches(out, ref, extracted(version).lut, check.reference_geometry(), (100, -100, 0))
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -60,15 +74,12 @@ def test_scenarios(version, name, controller, extracted, check):
     read = np.zeros(len(t), bool)
     read[::7] = True                                    # V at every 7th step ...
     read[np.searchsorted(t, fix_t)] = True              # ... and at every fix arrival
-    results = {}
     for mode in ("ops", "opa"):
         c = controller(version, name=mode, mode=mode, T_M=cfg.T_M, t_d_hat=cfg.t_d_hat)
         out = c.run(fix_t, fix_y, t, read=read)
         ref = check.reference_run(mode, fix_t, fix_y, t, T_M=cfg.T_M, t_d_hat=cfg.t_d_hat)
-        results[mode] = assert_matches(out, ref, extracted(version).lut,
-                                       check.reference_geometry(), (100, -100, 0),
-                                       rows=np.flatnonzero(read), check=check)
-    assert results    # boundary counts are reported in the terminal summary
+        assert_matches(out, ref, extracted(version).lut, check.reference_geometry(),
+                       (100, -100, 0), rows=np.flatnonzero(read))
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -89,7 +100,7 @@ def test_other_geometry_and_parameters(version, controller, extracted, ue1_run, 
                                         normal=frame["ris_normal"], axis_m=frame["ris_axis_m"],
                                         axis_n=frame["ris_axis_n"])
     assert out["V"].shape[1] == geometry.M * geometry.N
-    assert_matches(out, ref, extracted(version).lut, geometry, (-20.0, 80.0, 5.0), check=check)
+    assert_matches(out, ref, extracted(version).lut, geometry, (-20.0, 80.0, 5.0))
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -104,8 +115,7 @@ def test_user_lut_file(version, controller, extracted, ue1_run, tmp_path, check)
     c = controller(version, mode="ops", lut_file=str(path))
     out = c.run(fix_t, fix_y, t)
     ref = check.reference_run("ops", fix_t, fix_y, t)
-    assert_matches(out, ref, PhaseLUT.load(path), check.reference_geometry(), (100, -100, 0),
-                   check=check)
+    assert_matches(out, ref, PhaseLUT.load(path), check.reference_geometry(), (100, -100, 0))
     assert not np.allclose(out["V"], extracted(version).lut.voltage(0.0))
 
 
@@ -126,5 +136,42 @@ def test_start_time_and_uneven_steps(version, controller, extracted, check):
     c = controller(version, mode="opa", start_time=2.5)
     out = c.run(fix_t, fix_y, t)
     ref = check.reference_run("opa", fix_t, fix_y, t)
-    assert_matches(out, ref, extracted(version).lut, check.reference_geometry(), (100, -100, 0),
-                   check=check)
+    assert_matches(out, ref, extracted(version).lut, check.reference_geometry(), (100, -100, 0))
+
+
+def position_needing_the_wrap_correction(geometry, r_tx, cell=0):
+    """A UE position near (10, 50, -30) m whose path phase x = k0 (|r^t| + |r^r|) + pi at
+    ``cell`` lies just below a multiple of 2 pi, where phase.h's quotient estimate is one too
+    large and its remainder must be corrected by + 2 pi (docs/physics.md section 4)."""
+    c = geometry.cells[cell]
+    u = (np.array([10.0, 50.0, -30.0]) - c) / np.linalg.norm(np.array([10.0, 50.0, -30.0]) - c)
+    for below in np.linspace(1e-10, 5e-9, 50):
+        s = np.linalg.norm(np.array([10.0, 50.0, -30.0]) - c)
+        for _ in range(6):                          # Newton on the distance along u
+            x = geometry.k0 * path_lengths(geometry, r_tx, c + s * u)[cell] + PI
+            s += (math.ceil(x / TWO_PI) * TWO_PI - below - x) / geometry.k0
+        p = c + s * u
+        x = geometry.k0 * path_lengths(geometry, r_tx, p)[cell] + PI
+        estimate = math.floor(x * PHASE_INV_TWO_PI + PHASE_QUOTIENT_BIAS)
+        if estimate == math.floor(Fraction(x) / Fraction(TWO_PI)) + 1:
+            return p
+    raise AssertionError("no position found")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_phase_just_below_a_multiple_of_two_pi(version, controller, tmp_path, check):
+    """The exact remainder's +2 pi correction, through the FMU: without it the cell's phase
+    would fall below -pi, into the first LUT bin instead of the last (their voltages differ
+    in this LUT; in the shipped one they are equal)."""
+    geometry, r_tx = check.reference_geometry(), np.array([100.0, -100.0, 0.0])
+    lut = PhaseLUT(np.linspace(0.5, 11.5, 64))
+    path = tmp_path / "ramp.csv"
+    lut.save(path)
+    y = position_needing_the_wrap_correction(geometry, r_tx)
+    assert phases(geometry, r_tx, y)[0] > PI - 1e-8           # the last bin, not the first
+    t = np.arange(5) * 1e-3
+    c = controller(version, mode="naive", t_d_hat=0.0, lut_file=str(path))
+    out = c.run(np.array([0.0]), y[None, :], t)
+    ref = check.reference_run("naive", np.array([0.0]), y[None, :], t, t_d_hat=0.0)
+    assert_matches(out, ref, PhaseLUT.load(path), geometry, r_tx)
+    assert out["V"][0, 0] == lut.voltages[-1] != lut.voltages[0]
