@@ -203,6 +203,58 @@ static void corruptStates(Harness *h, unsigned long seed) {
     freeState(h, &state);
 }
 
+/* A UE that really jumps 50 m (outlier_gate 5 m, horizon 0.35 s, t_d_hat 0, a fix every
+   100 steps of 1 ms): its fixes at 0.3, 0.4 and 0.5 s are rejected (one Warning each, valid
+   false) while the newest accepted fix (0.2 s) is at most horizon old; the look-ahead caps once
+   (one more Warning); the fix at 0.6 s, 0.4 s after the newest accepted one, is taken: valid
+   again, r_hat at the new position (docs/reliability.md, rule 8). Naive holds every later fix
+   too (r_hat = the fix). OPA is checked until the next fix only: its estimate then mixes the
+   old track and the new fix (125 m/s), so the fix at 0.7 s is 25 m off its prediction and is
+   rejected in turn, as the Python reference does. */
+static void reacquireAfterHorizon(Harness *proto, const char *dir, int mode) {
+    static const RealParameter reals[] = {{vr_outlier_gate, 5.0}, {vr_horizon, 0.35},
+                                          {vr_t_d_hat, 0.0}};
+    const long end = mode == 1 ? 1000 : 700;
+    Harness run = *proto;
+    Harness *h = &run;
+    double fix[4], out[OUT_SIZE];
+    int valid = 0, warnings = 0;
+
+    CHECK(instantiateWith(h, dir, "jump", mode, NULL, 30, 30, reals, 3), "instantiate");
+    for (long k = 0; k < end; k++) {
+        long q = k / 100;
+        double t = (double)k * T_STEP;
+        int status;
+        truePosition((double)q * 0.1, fix);
+        fix[3] = (double)q * 0.1;
+        if (q >= 3) {
+            fix[0] += 50.0;                                 /* the real jump, from 0.3 s on */
+        }
+        status = setFix(h, fix);
+        status = worst(status, getOutputs(h, out));
+        status = worst(status, getValid(h, &valid));
+        if (k < 300 || k >= 600) {
+            CHECK(status == fmi2OK && valid, "jump (mode %d), step %ld: status %d, valid %d",
+                  mode, k, status, valid);
+        } else {
+            CHECK(!valid, "jump (mode %d), step %ld: valid while the jump is rejected", mode, k);
+            CHECK(k % 100 != 0 || status == fmi2Warning,
+                  "jump (mode %d), step %ld: the rejected fix gave status %d", mode, k, status);
+            warnings += status == fmi2Warning;
+        }
+        if ((k >= 600 && mode == 1) || k == 600) {
+            CHECK(fabs(out[0] - fix[0]) <= 1e-9 && fabs(out[1] - fix[1]) <= 1e-9
+                  && fabs(out[2] - fix[2]) <= 1e-9,
+                  "jump (mode %d), step %ld: r_hat (%.17g, %.17g, %.17g) is not the new fix",
+                  mode, k, out[0], out[1], out[2]);
+        }
+        CHECK(doStepAt(h, t, T_STEP) == fmi2OK, "jump (mode %d), doStep %ld", mode, k);
+    }
+    CHECK(warnings == 4, "jump (mode %d): %d Warnings while rejected, expected 3 fixes + the cap",
+          mode, warnings);
+    freeInstance(h);
+}
+
 void badInputs(Harness *proto, const char *dir) {
     Harness bad = *proto;
     Harness *h = &bad;
@@ -253,6 +305,8 @@ void badInputs(Harness *proto, const char *dir) {
     nullArguments(h);
     corruptStates(h, 7);
     freeInstance(h);
+    reacquireAfterHorizon(proto, dir, 1);
+    reacquireAfterHorizon(proto, dir, 3);
     quiet = 0;
 }
 

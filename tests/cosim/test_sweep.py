@@ -183,6 +183,39 @@ def test_fmu_engine_runs_every_mode_through_the_fmu(tmp_path):
             assert rec["losses_db"][m][w] == pytest.approx(value, abs=1e-9)
 
 
+def test_cli_sweep_on_the_fmu_engine_equals_the_reference_engine(tmp_path, capsys):
+    """`ris-cosim sweep STUDY --engine fmu` (the real controller FMU, in two worker processes):
+    every point record says engine fmu and every mode ran in the FMU, and the losses - per
+    window and per realisation - equal the reference engine's to 1e-9 dB. With the varactor
+    reflection the power depends on the FMU's V as well as its r_hat."""
+    study_file = tmp_path / "tiny.json"
+    study_file.write_text(json.dumps({**TINY, "axes": {"sigma_n": [0.1, 0.5]},
+                                      "parameters": {**TINY["parameters"],
+                                                     "reflection": "varactor"}}))
+    records = {}
+    for engine, workers in (("fmu", "2"), ("reference", "1")):
+        out = tmp_path / engine
+        assert main(["sweep", str(study_file), "--engine", engine, "--out", str(out),
+                     "--workers", workers, "--no-progress"]) == 0
+        assert "2 points (2 run, 0 reused)" in capsys.readouterr().out
+        records[engine] = {r["params"]["sigma_n"]: r
+                           for r in read_records(out / "points.jsonl").values()}
+        data = json.loads((out / "results.json").read_text())
+        assert [p["engine"] for p in data["points"]] == [engine, engine]
+    assert sorted(records["fmu"]) == sorted(records["reference"]) == [0.1, 0.5]
+    for sigma_n, fmu in records["fmu"].items():
+        ref = records["reference"][sigma_n]
+        assert fmu["engine"] == "fmu" and ref["engine"] == "reference"
+        assert fmu["engines"] == dict.fromkeys(TINY["modes"], "fmu")
+        assert (fmu["params"], fmu["seed"]) == (ref["params"], ref["seed"])
+        for m in TINY["modes"]:
+            assert ref["losses_db"][m]
+            for w, value in ref["losses_db"][m].items():
+                assert fmu["losses_db"][m][w] == pytest.approx(value, abs=1e-9), (sigma_n, m, w)
+                np.testing.assert_allclose(fmu["per_realization"][m][w],
+                                           ref["per_realization"][m][w], rtol=0, atol=1e-9)
+
+
 def test_cli_sweep_and_report(tmp_path, capsys):
     study_file = tmp_path / "tiny.json"
     study_file.write_text(json.dumps({**TINY, "axes": {"sigma_n": [0.1, 0.5]}}))

@@ -2,7 +2,8 @@
 reference they are compared with.
 
 The FMUs come from ``ris_predictive_control.controller.fmu.fmu_path`` (``RIS_FMU_DIR`` or the
-installed package); the tests are skipped with the reason when they have not been built.
+installed package); the tests are skipped with the reason when they have not been built, and fail
+instead with ``RIS_REQUIRE_FMUS=1`` (set by ``.ci/run``).
 """
 
 import os
@@ -53,8 +54,8 @@ FUZZ_STATS = {}          # FMI version -> counts of test_fmu_properties.py
 def pytest_terminal_summary(terminalreporter):
     for version, stats in sorted(FUZZ_STATS.items(), key=lambda item: str(item[0])):
         terminalreporter.write_line(
-            f"controller FMU fuzzing, FMI {version}: " + ", ".join(f"{v} {k}"
-                                                                  for k, v in stats.items()))
+            f"controller FMU fuzzing, FMI {version}: " + ", ".join(
+                f"{k} {v}" if isinstance(v, str) else f"{v} {k}" for k, v in stats.items()))
     if BOUNDARY_STATS["compared"]:
         terminalreporter.write_line(
             f"controller FMU: {BOUNDARY_STATS['cases']} LUT-boundary cases (reference phase "
@@ -63,10 +64,13 @@ def pytest_terminal_summary(terminalreporter):
 
 
 def built_fmu(version):
-    """Path of the built FMU, or skip the test with the reason."""
+    """Path of the built FMU, or skip the test with the reason (fail it with
+    ``RIS_REQUIRE_FMUS=1``: in CI a missing FMU is a broken build, not a skip)."""
     try:
         return fmu_path(version)
     except FileNotFoundError as exc:
+        if os.environ.get("RIS_REQUIRE_FMUS", "") not in ("", "0"):
+            pytest.fail(f"RIS_REQUIRE_FMUS=1: the FMU is required, not skipped: {exc}")
         pytest.skip(str(exc))
 
 
@@ -119,11 +123,12 @@ class Controller:
 
     Parameters are set in the states the FMI standard allows (structural M, N in FMI 3
     Configuration Mode, the rest in Initialization Mode). Log messages are collected in
-    ``messages`` as (status, category, text).
+    ``messages`` as (status, category, text); ``logging_on`` is the instantiation's
+    ``loggingOn``.
     """
 
     def __init__(self, fmu, name="controller", mode="opa", start_time=0.0, initialize=True,
-                 **parameters):
+                 logging_on=True, **parameters):
         self.x = fmu
         self.fmi3 = fmu.version == 3
         self.messages = []
@@ -134,13 +139,13 @@ class Controller:
         self.N = int(parameters.get("N", 30))
         self.parameters = dict(parameters, mode=mode)
         if self.fmi3:
-            self.fmu.instantiate(loggingOn=True, logMessage=self._log3)
+            self.fmu.instantiate(loggingOn=logging_on, logMessage=self._log3)
         else:
             self.blocks, self.bad_frees = set(), 0     # what the FMU holds from the callbacks
             self._callbacks = _Callbacks(LoggerWithMessage(self._log2),
                                          fmi2CallbackAllocateMemoryTYPE(self._allocate),
                                          fmi2CallbackFreeMemoryTYPE(self._free), None, None)
-            self.fmu.instantiate(loggingOn=True,
+            self.fmu.instantiate(loggingOn=logging_on,
                                  callbacks=fmi2CallbackFunctions.from_buffer(self._callbacks))
         self.freed = False
         if initialize:

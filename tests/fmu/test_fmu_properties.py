@@ -15,17 +15,25 @@ rules):
 
 ``RIS_FUZZ_STEPS`` (default 10000) sets the number of control steps (doStep calls that
 succeed) per FMI version; the counts are printed in the pytest summary.
+
+Reproducibility (the hypothesis profiles of tests/conftest.py, ``RIS_FUZZ_PROFILE``): under
+``ci`` (the default) batch b of a state machine runs with the seed ``RIS_FUZZ_SEED + b``
+(default 0 + b) and no example database, so every run executes the same call sequences; the
+summary line prints the seeds and a fingerprint (sha256 of every FMI call with its arguments and
+status, in order) that two runs of the same code must share. ``nightly`` draws fresh seeds and
+keeps failing examples in ``.hypothesis/examples``, replaying them first the next time.
 """
 
 import copy
 import ctypes
+import hashlib
 import math
 import os
 import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, seed, settings
 from hypothesis import strategies as st
 from hypothesis import given
 from hypothesis.stateful import (RuleBasedStateMachine, initialize, precondition, rule,
@@ -40,6 +48,8 @@ MODES = dict(enumerate(("naive", "ops", "opa", "kf-cv", "kf-ca", "imm", "adaptiv
 EXACT = (1, 2, 3)        # modes whose outputs equal the Python controller's bit for bit
 KALMAN_RTOL = 1e-6       # the Kalman modes under adversarial fixes (see Machine.read)
 TARGET = int(os.environ.get("RIS_FUZZ_STEPS", "10000"))
+PROFILE = os.environ.get("RIS_FUZZ_PROFILE", "ci") or "ci"    # tests/conftest.py loads it
+BASE_SEED = int(os.environ.get("RIS_FUZZ_SEED", "0"))          # ci: batch b uses BASE_SEED + b
 VR = {"mode": 1, "t_d_hat": 2, "T_M": 3, "M": 4, "N": 5, "y_time": 8, "T_A": 9, "y": 22,
       "r_hat": 25, "v_hat": 28, "a_hat": 31, "horizon": 34, "outlier_gate": 35, "valid": 36,
       "r_hat_std": 37, "sigma_n": 40, "V": 100}
@@ -136,24 +146,46 @@ class Oracle:
         return max(status, WARNING if c.warning else OK)
 
 
+TRACED = (ctypes.c_double, ctypes.c_uint32, ctypes.c_uint64, ctypes.c_int64, ctypes.c_int,
+          ctypes.c_bool)
+
+
+def traced(argument):
+    """An FMI call's argument as it enters the fingerprint: numbers and numeric arrays by
+    value; byte buffers (serialized states) by size; pointers and handles by type (their
+    addresses differ from run to run)."""
+    if isinstance(argument, (bool, int, float)):
+        return repr(argument)
+    if isinstance(argument, ctypes.Array):
+        if argument._type_ in TRACED:
+            return f"{argument._type_.__name__}:{bytes(argument).hex()}"
+        return f"{argument._type_.__name__}[{len(argument)}]"
+    return type(argument).__name__
+
+
 class Driver:
     """Raw FMI calls on one instance (fmpy's low-level functions; statuses instead of
-    exceptions) and the messages it logs."""
+    exceptions) and the messages it logs. Every call, with its arguments (as they go in) and
+    its status, is added to ``trace`` (a hashlib object) when one is given."""
 
-    def __init__(self, check, fmu, name):
+    def __init__(self, check, fmu, name, trace=None):
         self.c = check.Controller(fmu, name=name, initialize=False)
         self.f = self.c.fmu
         self.fmi3 = self.c.fmi3
         self.comp = self.f.component
+        self.trace = trace
 
     def call(self, name, *args):
+        entry = f"{name}({','.join(traced(a) for a in args)})" if self.trace is not None else ""
         try:
-            return getattr(self.f, name)(self.comp, *args)
+            status = getattr(self.f, name)(self.comp, *args)
         except Exception as exc:          # fmpy raises FMICallException above Warning
             status = getattr(exc, "status", None)
             if status is None:
                 raise
-            return status
+        if self.trace is not None:
+            self.trace.update(f"{entry}={status};".encode())
+        return status
 
     def set_real(self, vrs, values):
         vr = (ctypes.c_uint32 * len(vrs))(*vrs)
@@ -207,14 +239,14 @@ def output_refs(fmi3, cells):
 
 
 class Machine(RuleBasedStateMachine):
-    """One instance per example, driven by random calls; ``fmu``, ``check`` and ``stats`` are
-    set on a subclass by the test."""
+    """One instance per example, driven by random calls; ``fmu``, ``check``, ``stats`` and
+    ``trace`` (the fingerprint's hashlib object, or None) are set on a subclass by the test."""
 
-    fmu = check = stats = None
+    fmu = check = stats = trace = None
 
     def __init__(self):
         super().__init__()
-        self.d = Driver(self.check, self.fmu, "fuzz")
+        self.d = Driver(self.check, self.fmu, "fuzz", self.trace)
         self.fmi3 = self.d.fmi3
         self.o = Oracle(self.fmi3)
         self.saved = None
@@ -538,25 +570,66 @@ STAT_KEYS = ("examples", "steps", "calls", "errors", "warnings", "capped", "kalm
              "kalman reads after a wild jump", "kalman worst rel")
 
 
-def run_machine(version, extracted, check, stats):
+def run_machine(version, extracted, check, stats, target=TARGET, first_seed=None):
+    """Batches of 20 examples of the FMI ``version`` machine until ``target`` steps succeeded.
+
+    ``first_seed``: batch b runs with the seed first_seed + b and no example database; None:
+    as the profile says (ci: RIS_FUZZ_SEED + b; nightly: fresh seeds and the database).
+    Adds to ``stats``, also when a batch fails, the profile, the seeds used (the last one the
+    failing batch's) and the fingerprint: the sha256 of the FMI calls executed, with their
+    arguments and statuses (16 hex digits), which it returns."""
+    if first_seed is None and PROFILE == "ci":
+        first_seed = BASE_SEED
+    trace = hashlib.sha256()
     Test = type(f"FMI{version}Machine", (Machine,),
-                {"fmu": extracted(version), "check": check, "stats": stats})
-    examples = 0              # batches of 20 examples until the target is reached
-    while stats["steps"] < TARGET:
-        examples += 1
-        assert examples <= 100, f"only {stats['steps']} steps in 100 runs"
-        run_state_machine_as_test(Test, settings=settings(
-            max_examples=20, stateful_step_count=40, deadline=None, database=None,
-            suppress_health_check=list(HealthCheck)))
+                {"fmu": extracted(version), "check": check, "stats": stats, "trace": trace})
+    fixed = {} if first_seed is None else {"database": None}
+    batches = 0               # batches of 20 examples until the target is reached
+    try:
+        while stats["steps"] < target:
+            if first_seed is not None:
+                seed(first_seed + batches)(Test)
+            batches += 1
+            assert batches <= 100, f"only {stats['steps']} steps in 100 runs"
+            run_state_machine_as_test(Test, settings=settings(
+                max_examples=20, stateful_step_count=40, deadline=None,
+                suppress_health_check=list(HealthCheck), **fixed))
+    finally:
+        seeds = "fresh" if first_seed is None else f"{first_seed}..{first_seed + batches - 1}"
+        stats.update({"profile": PROFILE, "seeds": seeds,
+                      "call sequence sha256": trace.hexdigest()[:16]})
+    return stats["call sequence sha256"]
 
 
 @pytest.mark.parametrize("version", (2, 3))
 def test_random_call_sequences(version, extracted, check):
+    """The oracle holds over RIS_FUZZ_STEPS control steps of random calls; the summary line
+    names the profile, the seeds and the call sequence's fingerprint."""
     stats = check.FUZZ_STATS.setdefault(version, dict.fromkeys(
         STAT_KEYS, 0))
     with np.errstate(all="ignore"):
         run_machine(version, extracted, check, stats)
     assert stats["steps"] >= TARGET
+
+
+@pytest.mark.parametrize("version", (2, 3))
+def test_fuzz_sequences_are_reproducible(version, extracted, check):
+    """The same seeds execute the same FMI calls (the fingerprint CI prints can be compared
+    between runs); another seed executes others (the fingerprint sees the sequence)."""
+    runs = []
+    for first_seed in (11, 11, 12):
+        stats = dict.fromkeys(STAT_KEYS, 0)
+        with np.errstate(all="ignore"):
+            fingerprint = run_machine(version, extracted, check, stats, target=100,
+                                      first_seed=first_seed)
+        runs.append((fingerprint, stats))
+    assert runs[0] == runs[1]
+    assert runs[2][0] != runs[0][0]
+
+
+def fixed_seed(value):
+    """hypothesis.seed(value) under the ci profile; nightly: fresh seeds (no decorator)."""
+    return seed(value) if PROFILE == "ci" else (lambda test: test)
 
 
 FLIPS = st.lists(st.tuples(st.floats(0, 1, exclude_max=True), st.integers(0, 7)), min_size=1,
@@ -590,8 +663,8 @@ def test_corrupt_serialized_states(version, mode, extracted, check):
         blob = m.serialized(handle)
         m.free_state(handle)
 
-        @settings(max_examples=300, deadline=None, database=None,
-                  suppress_health_check=list(HealthCheck))
+        @fixed_seed(BASE_SEED * 100 + version * 10 + mode)     # other flips for each case
+        @settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck))
         @given(flips=FLIPS, cut=st.one_of(st.none(), st.floats(0, 1)))
         def damaged(flips, cut):
             data = bytearray(blob)
