@@ -74,6 +74,18 @@ def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
     assert not a_re.flags.writeable
 
 
+@pytest.mark.parametrize("first, second", [("coherent", "paper"), ("paper", "coherent")])
+def test_a_cached_path_is_not_reused_for_another_power_model(first, second):
+    """The two power models sum different per-cell terms over the same path: the second run
+    must not take the first one's cached terms."""
+    batch._TERMS_CACHE.clear()
+    for power in (first, second):
+        sc = load_scenario("ue1", duration=0.2, power=power, reflection="ideal")
+        ref, fast = simulate(sc), simulate(sc, engine="batch")
+        np.testing.assert_allclose(fast.power_dbm["ideal"], ref.power_dbm["ideal"], rtol=0,
+                                   atol=1e-6, err_msg=power)
+
+
 def test_kalman_options_reach_the_batch_threads():
     from ris_predictive_control.controller import kalman
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.5, duration=0.6, realizations=9)

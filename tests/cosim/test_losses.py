@@ -180,3 +180,17 @@ def test_ops_and_opa_are_exact_on_a_constant_velocity_once_settled(engine, tmp_p
         assert result.losses_db[mode]["settled"] == 0.0, mode
         assert result.losses_db[mode]["whole"] > 0.0, mode
     assert result.losses_db["naive"]["settled"] > 0.1
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_plant_delays_by_the_true_delay_not_the_estimate(engine, tmp_path):
+    """t_d acts in the plant, t_hat_d only in the predictor: with t_hat_d = t_d the constant
+    velocity is matched exactly (0 dB once settled); with t_hat_d = 0 the setting arrives 20 ms
+    stale, with a loss."""
+    path = user_scenario(tmp_path, [10.0, 50.0, -30.0, 20.0, 0.0, 0.0], 0.5)
+    matched = simulate(load_scenario(path, reflection="ideal", t_d=0.04, t_d_hat=0.04),
+                       ["ops"], engine)
+    assert matched.losses_db["ops"]["settled"] == 0.0
+    stale = simulate(load_scenario(path, reflection="ideal", t_d=0.02, t_d_hat=0.0),
+                     ["ops"], engine)
+    assert stale.losses_db["ops"]["settled"] > 0.01

@@ -24,6 +24,7 @@ from ris_predictive_control.cosim import results_report
 from ris_predictive_control.cosim.cli import main
 from ris_predictive_control.cosim.run import RunWarning
 from ris_predictive_control.cosim.sweep import execute
+from ris_predictive_control.cosim.sweep import store as store_module
 from ris_predictive_control.cosim.sweep.execute import run_sweep
 from ris_predictive_control.cosim.sweep.store import read_records, record_problem
 from ris_predictive_control.cosim.sweep.study import MAX_POINTS, load_study, study_from_data
@@ -319,6 +320,45 @@ def test_damaged_line_is_skipped_with_a_warning_and_recomputed(damage, small_run
     assert_finite_files(out, store_lines_from=1)
 
 
+@pytest.mark.parametrize("field", ["seed", "engine", "params"])
+def test_a_record_that_disagrees_with_its_key_is_not_trusted(field, small_run):
+    """The key names the point; a record whose seed, engine or params differ from it would put
+    another point's losses under this point's name."""
+    good = small_run.records[0]
+    other = {"seed": good["seed"] + 1, "engine": "batch",
+             "params": {**good["params"], "extra": 1}}[field]
+    assert record_problem({**good, field: other}) == \
+        "its key does not match its params, engine and seed"
+
+
+def test_a_damaged_complete_last_line_is_skipped_not_cut(small_run, tmp_path):
+    """Only a last line without its newline is an interrupted write (cut off); a complete line
+    that is damaged is reported and left in the file like any other."""
+    store = tmp_path / "points.jsonl"
+    good = json.dumps(small_run.records[0]).encode()
+    data = good + b"\n" + damaged(good)["key only"] + b"\n"
+    store.write_bytes(data)
+    messages = []
+    records = store_module.open_store(store, on_damage=messages.append)
+    assert list(records) == [small_run.records[0]["key"]]
+    assert len(messages) == 1 and f"{store}, line 2: skipped" in messages[0]
+    assert store.read_bytes() == data
+
+
+def test_an_appended_point_is_on_disk_before_append_returns(small_run, tmp_path, monkeypatch):
+    """Nothing computed is lost to a crash: the line is flushed and fsync'ed."""
+    store = tmp_path / "points.jsonl"
+    synced = []
+
+    def fsync(fd):
+        synced.append(os.fstat(fd).st_ino)
+        assert store.read_bytes().endswith(b"\n")         # flushed before the fsync
+    monkeypatch.setattr(store_module.os, "fsync", fsync)
+    store_module.append_record(store, small_run.records[0])
+    assert synced == [store.stat().st_ino]
+    assert json.loads(store.read_text()) == small_run.records[0]
+
+
 def test_damaged_store_gives_the_same_results_through_the_api(small_run, tmp_path):
     out = copy_run(small_run, tmp_path / "out")
     store = out / "points.jsonl"
@@ -576,6 +616,7 @@ def test_report_that_is_a_folder(tmp_path, capsys):
 SWEEP_SCRIPT = textwrap.dedent("""
     import sys
     from ris_predictive_control.cosim.sweep import execute
+from ris_predictive_control.cosim.sweep import store as store_module
     from ris_predictive_control.cosim.sweep.study import study_from_data
     if sys.argv[2] == "polling":          # the portable fallback alone
         execute._ask_kernel_to_end_with_parent = lambda: None

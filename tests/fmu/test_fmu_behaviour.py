@@ -438,3 +438,26 @@ def test_resources_in_a_folder_with_odd_characters(version, extracted, tmp_path,
         assert not c.errors()
     finally:
         c.free()
+
+
+@pytest.mark.parametrize("folder", ["plain", "a folder with spaces, % and #"])
+@pytest.mark.parametrize("prefix", ["file:///", "file://localhost/", "file:/"])
+def test_fmi2_resource_uri_forms(prefix, folder, extracted, check, monkeypatch, tmp_path):
+    """FMI 2 passes the resource location as a URI; the three forms RFC 8089 allows for a local
+    file all find the shipped LUT, percent-encoded or not (fmpy itself sends file:///)."""
+    import pathlib
+    import shutil
+    x = extracted(2)
+    target = tmp_path / folder
+    shutil.copytree(x.dir, target)
+    as_uri = pathlib.PurePath.as_uri
+    monkeypatch.setattr(pathlib.PurePath, "as_uri",
+                        lambda self: as_uri(self).replace("file:///", prefix, 1))
+    c = check.Controller(check.Extracted(2, directory=target), mode="ops")
+    try:
+        c.set_fix([10.0, 50.0, -30.0], 0.0)
+        V = c.outputs()["V"]
+        assert set(np.unique(V)) <= set(x.lut.voltages) and len(np.unique(V)) > 1
+        assert not c.errors()
+    finally:
+        c.free()

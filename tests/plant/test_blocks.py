@@ -62,6 +62,15 @@ def test_regular_fix_schedule_and_noise_statistics():
     assert fix_t[0] == 0.0
 
 
+@pytest.mark.parametrize("T_M, expected", [
+    (0.3, [0, 300, 600, 900]),                 # 0.3 / 1e-3 = 299.99999999999994
+    (0.07, [0, 70, 140, 210, 280, 350, 420, 490, 560, 630, 700, 770, 840, 910, 980]),
+])
+def test_fixes_fall_on_the_nearest_step(T_M, expected):
+    """A fix due at q T_M is taken at the step nearest to it, not the one before."""
+    np.testing.assert_array_equal(fix_steps(1000, T, T_M), expected)
+
+
 def test_noise_is_seeded_and_independent_of_timing():
     t = np.arange(3000) * T
     p = np.zeros((3000, 3))
@@ -123,6 +132,27 @@ def test_coherent_power_peaks_at_the_ideal_setting():
     assert best[0] == pytest.approx(full, rel=1e-12)
     assert shifted[0] < best[0]
     assert -120 < dbm(best[0]) < -20
+
+
+def test_one_cell_coherent_power_is_the_paper_power_over_4_pi():
+    """For one cell amp^2 = weight, so the coherent model's lambda^2 / (4 pi)^3 |amp g|^2 is the
+    paper model's lambda^2 / (4 pi)^2 |weight g^2| divided by 4 pi, for |g| = 1."""
+    ch = Channel(RISGeometry(1, 1))
+    p = np.array([[12.0, 40.0, -25.0]])
+    terms = ch.terms(p)
+    g = reflected(terms, phi=np.array([0.7]))
+    assert ch.power(terms, g, "coherent")[0] == pytest.approx(
+        ch.power(terms, g, "paper")[0] / (4 * np.pi), rel=1e-12)
+
+
+def test_dipole_gain_depends_on_the_elevation_from_its_z_axis():
+    """Two UEs at the same distance and the same angle from the RIS normal, one in the
+    horizontal plane (the z dipole's maximum, 0.71199), one at cos(theta_z) = 0.8 (0.71199
+    cos^2(0.4 pi) / 0.36): their weights differ by exactly that gain ratio."""
+    ch = Channel(RISGeometry(1, 1))
+    flat, raised = (ch.terms(np.array([p]))["weight"][0, 0]
+                    for p in ([30.0, 40.0, 0.0], [30.0, 0.0, 40.0]))
+    assert raised / flat == pytest.approx(np.cos(0.4 * np.pi) ** 2 / 0.36, rel=1e-12)
 
 
 def test_dipole_gain_vanishes_on_its_axis():
