@@ -616,7 +616,6 @@ def test_report_that_is_a_folder(tmp_path, capsys):
 SWEEP_SCRIPT = textwrap.dedent("""
     import sys
     from ris_predictive_control.cosim.sweep import execute
-from ris_predictive_control.cosim.sweep import store as store_module
     from ris_predictive_control.cosim.sweep.study import study_from_data
     if sys.argv[2] == "polling":          # the portable fallback alone
         execute._ask_kernel_to_end_with_parent = lambda: None
