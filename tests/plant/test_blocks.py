@@ -118,7 +118,7 @@ def test_paper_power_model_is_the_printed_formula():
     p = np.array([[12.0, 40.0, -25.0]])
     gamma = reflection_coefficient(np.linspace(0, 12, 48))
     got = ch.power(ch.terms(p), reflected(ch.terms(p), gamma=gamma), "paper")[0]
-    assert got == pytest.approx(literal_paper_power(ch, p[0], gamma), rel=1e-6)
+    assert got == pytest.approx(literal_paper_power(ch, p[0], gamma), rel=1e-6, abs=0)
 
 
 def test_coherent_power_peaks_at_the_ideal_setting():
@@ -129,7 +129,7 @@ def test_coherent_power_peaks_at_the_ideal_setting():
     shifted = ch.power(terms, reflected(terms, phi=phases(ch.geometry, ch.r_tx, p[0] + [0, 3, 0])),
                        "coherent")
     full = k.P_TX * ch.geometry.wavelength ** 2 / (4 * np.pi) ** 3 * np.sum(terms["amp"]) ** 2
-    assert best[0] == pytest.approx(full, rel=1e-12)
+    assert best[0] == pytest.approx(full, rel=1e-12, abs=0)
     assert shifted[0] < best[0]
     assert -120 < dbm(best[0]) < -20
 
@@ -142,7 +142,7 @@ def test_one_cell_coherent_power_is_the_paper_power_over_4_pi():
     terms = ch.terms(p)
     g = reflected(terms, phi=np.array([0.7]))
     assert ch.power(terms, g, "coherent")[0] == pytest.approx(
-        ch.power(terms, g, "paper")[0] / (4 * np.pi), rel=1e-12)
+        ch.power(terms, g, "paper")[0] / (4 * np.pi), rel=1e-12, abs=0)
 
 
 def test_dipole_gain_depends_on_the_elevation_from_its_z_axis():
