@@ -169,12 +169,10 @@ class RunConfig:
             return tuple(float(x) for x in r_tx)
         if name in cls.LIMITS:
             unit, lower, upper = cls.LIMITS[name]
-            value = check_positive(label, value, unit, allow_zero=lower == ">= 0")
+            value = check_positive(label, value, unit, allow_zero=lower == ">= 0",
+                                   maximum=upper)
             if name == "dropout" and value >= 1:
                 raise ValueError(f"{label} must be a probability in [0, 1), got {value!r}")
-            if upper is not None and value > upper:
-                raise ValueError(f"{label} must be <= {upper:g}{' ' + unit if unit else ''}, "
-                                 f"got {value!r}")
             return value
         if name in ("power", "reflection"):
             return check_choice(f"{name} model", value,

@@ -55,9 +55,7 @@ def delay_analysis(args):
     args.tm = k.T_M if args.tm is None else args.tm
     args.td = k.T_D if args.td is None else args.td
     for flag, value in (("--tm", args.tm), ("--td", args.td)):
-        check_positive(flag, value, "s")
-        if value > MAX_TIME:
-            raise ValueError(f"{flag} must be <= {MAX_TIME:g} s, got {value!r}")
+        check_positive(flag, value, "s", maximum=MAX_TIME)
     for s in args.sigma_n:
         RunConfig.check_field("sigma_n", s, "--sigma-n")
     with output_folder(args.out) as out:

@@ -25,16 +25,19 @@ def _is_number(value):
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
-def check_positive(name, value, unit="", allow_zero=False, allow_infinite=False):
+def check_positive(name, value, unit="", allow_zero=False, allow_infinite=False, maximum=None):
     """Return ``value`` as a float if it is a number > 0 (>= 0 with ``allow_zero``), finite
-    unless ``allow_infinite``; else raise a ValueError that names ``name`` and ``unit``."""
+    unless ``allow_infinite``, and <= ``maximum`` if given; else raise a ValueError that names
+    ``name`` and ``unit``."""
     ok = _is_number(value) and (value >= 0 if allow_zero else value > 0) \
         and (math.isfinite(value) or (allow_infinite and value == math.inf))
+    unit_text = f" {unit}" if unit else ""
     if not ok:
         bound = ">= 0" if allow_zero else "> 0"
         kind = "number" if allow_infinite else "finite number"
-        raise ValueError(f"{name} must be a {kind} {bound}{' ' + unit if unit else ''}, "
-                         f"got {value!r}")
+        raise ValueError(f"{name} must be a {kind} {bound}{unit_text}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{name} must be <= {maximum:g}{unit_text}, got {value!r}")
     return float(value)
 
 

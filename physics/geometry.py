@@ -58,9 +58,7 @@ class RISGeometry:
             set_(self, name, check_count(name, getattr(self, name), k.MAX_CELLS_PER_AXIS))
         if self.M * self.N > k.MAX_CELLS:
             raise ValueError(f"M * N must be <= {k.MAX_CELLS}, got {self.M} x {self.N}")
-        check_positive("frequency", self.frequency, "Hz")
-        if self.frequency > k.MAX_FREQUENCY:
-            raise ValueError(f"frequency must be <= {k.MAX_FREQUENCY:g} Hz, got {self.frequency!r}")
+        check_positive("frequency", self.frequency, "Hz", maximum=k.MAX_FREQUENCY)
         normal = _unit("normal", self.normal)
         axis_m = _unit("axis_m", self.axis_m)
         axis_n = _unit("axis_n", self.axis_n)
