@@ -237,7 +237,8 @@ MUTATIONS = [
      "mutated": "path = uri + 17;",
      "bug": "FMI 2 resource URI file://localhost/... loses its leading / (off by one)",
      "tests": ["tests/fmu/test_fmu_behaviour.py -k resource or instantiate",
-               "tests/fmu/test_fmu_libcosim.py", "tests/examples/test_simulate_fmu_example.py"]},
+               "tests/fmu/test_fmu_libcosim.py", "tests/examples/test_simulate_fmu_example.py"],
+     "harness": [2]},
 
     # --- sweep store -----------------------------------------------------------------------
     {"id": "sweep-append-no-fsync", "file": "cosim/sweep/store.py",

@@ -12,6 +12,9 @@
 
 #include "harness.h"
 
+#include <limits.h>
+#include <unistd.h>
+
 int failures = 0;
 int quiet = 0;
 
@@ -253,6 +256,40 @@ static void errorPaths(Harness *h, const char *dir) {
     quiet = 0;
 }
 
+/* FMI 2 allows three spellings of a local resource URI; each must find the shipped LUT. */
+static void resourceUriForms(const Harness *h, const char *dir) {
+    static const char *forms[] = {"file://localhost%s/resources", "file:%s/resources",
+                                  "file://%s/resources/"};
+    char cwd[PATH_MAX], absolute[2 * PATH_MAX + 2], uri[2 * PATH_MAX + 64];
+    if (strlen(dir) >= PATH_MAX) {
+        CHECK(0, "path too long: %s", dir);
+        return;
+    }
+    if (dir[0] == '/') {
+        snprintf(absolute, sizeof(absolute), "%s", dir);
+    } else if (getcwd(cwd, sizeof(cwd))) {
+        snprintf(absolute, sizeof(absolute), "%s/%s", cwd, dir);
+    } else {
+        CHECK(0, "cannot resolve %s", dir);
+        return;
+    }
+    for (size_t i = 0; i < sizeof(forms) / sizeof(forms[0]); i++) {
+        fmi2Component c;
+        snprintf(uri, sizeof(uri), forms[i], absolute);
+        c = F2(fmi2Instantiate)("uri", fmi2CoSimulation, GUID, uri, &callbacks2, fmi2False,
+                                fmi2False);
+        CHECK(c != NULL, "resource URI %s refused", uri);
+        if (!c) {
+            continue;
+        }
+        F2(fmi2SetupExperiment)(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+        F2(fmi2EnterInitializationMode)(c);
+        CHECK(F2(fmi2ExitInitializationMode)(c) == fmi2OK, "no LUT found through %s", uri);
+        CHECK(F2(fmi2DoStep)(c, 0.0, T_STEP, fmi2True) == fmi2OK, "step after %s", uri);
+        F2(fmi2FreeInstance)(c);
+    }
+}
+
 int main(int argc, char *argv[]) {
     Harness harness;
     Harness *h = &harness;
@@ -297,6 +334,9 @@ int main(int argc, char *argv[]) {
     }
     stateRoundTrip(h, steps < 400 ? steps : 400);
     errorPaths(h, argv[2]);
+    if (h->version == 2) {
+        resourceUriForms(h, argv[2]);
+    }
     freeInstance(h);
     if (h->version == 3) {
         Harness small = *h;

@@ -13,6 +13,7 @@ from ris_predictive_control.cosim.scenarios import load_scenario
 CASES = [
     ("ue1", dict(profile="paper-fit", sigma_n=0.1, realizations=10)),
     ("ue1", dict(profile="paper-fit", sigma_n=0.0, t_d=0.05, realizations=1)),
+    ("ue1", dict(profile="paper-fit", sigma_n=0.1, t_d=0.05, t_d_hat=0.0, realizations=2)),
     ("ue1", dict(profile="as-printed", sigma_n=0.3, realizations=3, duration=0.6)),
     ("ue1", dict(profile="paper-fit", reflection="varactor", sigma_n=0.2, realizations=3)),
     ("ue2-electric", dict(duration=0.8, realizations=2, M=12, N=10)),

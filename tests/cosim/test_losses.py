@@ -169,6 +169,18 @@ def test_a_ue_at_rest_costs_nothing(engine, tmp_path):
 
 
 @pytest.mark.parametrize("engine", ENGINES)
+def test_fixes_of_a_run_are_t_m_apart_on_the_step_grid(engine, tmp_path):
+    """T_M = 0.3 s is not a whole number of 1 ms steps in binary (0.3 / 1e-3 is just below
+    300): every engine still takes its fixes exactly 300 steps apart, from t = 0."""
+    scenario = load_scenario(user_scenario(tmp_path, [10.0, 50.0, -30.0, 0.0, 0.0, 0.0], 1.0),
+                             T_M=0.3, sigma_n=0.0)
+    result = simulate(scenario, ["naive"], engine)
+    steps = result.fix_t / scenario.config.T
+    np.testing.assert_allclose(steps, np.round(steps), rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(np.round(steps), [0, 300, 600, 900])
+
+
+@pytest.mark.parametrize("engine", ENGINES)
 def test_ops_and_opa_are_exact_on_a_constant_velocity_once_settled(engine, tmp_path):
     """With exact fixes and t_hat_d = t_d, OPS and OPA extrapolate a constant velocity exactly
     from their second fix on, so from the settled window's start their loss is 0 dB; before,

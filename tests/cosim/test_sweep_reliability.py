@@ -72,10 +72,11 @@ def listing(folder):
     return sorted(str(p.relative_to(folder)) for p in Path(folder).rglob("*"))
 
 
-def assert_finite_files(folder, store_lines_from=0):
-    """No NaN or Infinity in the result files (nor in the store, from the given line on:
-    a damaged line the user made is left as it was)."""
-    store = (Path(folder) / "points.jsonl").read_bytes().split(b"\n")[store_lines_from:]
+def assert_finite_files(folder, damaged_line=None):
+    """No NaN or Infinity in the result files (nor in the store, but for the damaged line
+    the user made, which is left as it was)."""
+    store = (Path(folder) / "points.jsonl").read_bytes().split(b"\n")
+    store = [line for i, line in enumerate(store) if i != damaged_line]
     texts = {"points.jsonl": b"\n".join(store).decode(),
              **{n: (Path(folder) / n).read_text() for n in ("results.json", "results.csv")}}
     for name, text in texts.items():
@@ -265,7 +266,8 @@ def test_cli_force_replaces_a_full_sweep(small_run, tmp_path, capsys):
 # --- the point store ----------------------------------------------------------------------------
 
 DAMAGES = ["empty object", "key only", "JSON list", "string loss", "NaN loss",
-           "too few realisations", "params not the key's", "no losses", "not UTF-8", "not JSON"]
+           "too few realisations", "params not the key's", "seed not the key's", "no losses",
+           "not UTF-8", "not JSON"]
 
 
 def damaged(line):
@@ -285,6 +287,7 @@ def damaged(line):
         "NaN loss": changed(lambda r: r["losses_db"]["ops"].update(whole=math.nan)),
         "too few realisations": changed(lambda r: r["per_realization"]["ops"].update(whole=[1.0])),
         "params not the key's": changed(lambda r: r["params"].update(sigma_n=7.0)),
+        "seed not the key's": changed(lambda r: r.update(seed=r["seed"] + 1)),
         "no losses": changed(lambda r: r.pop("losses_db")),
         "not UTF-8": b"\xff\xfe" + line[2:],
         "not JSON": line[: len(line) // 2] + b"}",
@@ -300,24 +303,29 @@ def test_record_checks(small_run):
     assert set(DAMAGES) == set(damaged(json.dumps(good).encode()))
 
 
+@pytest.mark.parametrize("where", ["first", "last"])
 @pytest.mark.parametrize("damage", DAMAGES)
-def test_damaged_line_is_skipped_with_a_warning_and_recomputed(damage, small_run, tmp_path,
-                                                               capsys):
+def test_damaged_line_is_skipped_with_a_warning_and_recomputed(damage, where, small_run,
+                                                               tmp_path, capsys):
+    """A damaged complete line, first or last (it ends with its newline, so it is not an
+    interrupted write), is reported, left in the file and its point computed again."""
     out = copy_run(small_run, tmp_path / "out")
     store = out / "points.jsonl"
     lines = store.read_bytes().split(b"\n")
-    lines[0] = damaged(lines[0])[damage]
+    assert lines[-1] == b"" and len(lines) >= 3
+    index = 0 if where == "first" else len(lines) - 2
+    lines[index] = damaged(lines[index])[damage]
     store.write_bytes(b"\n".join(lines))
     study_file = write_study(tmp_path / "study.json")
     status, err = run_cli(sweep_argv(study_file, out), capsys)
     assert status == 0, err
 
     assert err.startswith("ris-cosim: warning: ") and len(err.splitlines()) == 1, err
-    assert f"{store}, line 1: skipped" in err
+    assert f"{store}, line {index + 1}: skipped" in err
     records = json.loads((out / "results.json").read_text())["points"]
     assert [r["losses_db"] for r in records] == [r["losses_db"] for r in small_run.records]
-    assert store.read_bytes().split(b"\n")[0] == lines[0]       # left for the user to see
-    assert_finite_files(out, store_lines_from=1)
+    assert store.read_bytes().split(b"\n")[index] == lines[index]     # left for the user to see
+    assert_finite_files(out, damaged_line=index)
 
 
 @pytest.mark.parametrize("field", ["seed", "engine", "params"])
@@ -357,6 +365,24 @@ def test_an_appended_point_is_on_disk_before_append_returns(small_run, tmp_path,
     store_module.append_record(store, small_run.records[0])
     assert synced == [store.stat().st_ino]
     assert json.loads(store.read_text()) == small_run.records[0]
+
+
+def test_every_point_of_a_sweep_is_fsynced_as_it_is_stored(tmp_path, monkeypatch):
+    """Through a whole sweep, not append_record alone: the store is fsync'ed once per point,
+    each time holding that many complete lines."""
+    out = tmp_path / "out"
+    store = out / "points.jsonl"
+    lines_at_fsync = []
+    real_fsync = os.fsync
+
+    def fsync(fd):
+        if Path(os.readlink(f"/proc/self/fd/{fd}")) == store:
+            lines_at_fsync.append(store.read_bytes().count(b"\n"))
+        real_fsync(fd)
+    monkeypatch.setattr(store_module.os, "fsync", fsync)
+    res = run_sweep(study_from_data(SMALL), out, workers=1)
+    assert res.ran == 2
+    assert lines_at_fsync == [1, 2]
 
 
 def test_damaged_store_gives_the_same_results_through_the_api(small_run, tmp_path):
