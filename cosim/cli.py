@@ -92,7 +92,8 @@ def _study_parsers(sub):
 
     report = sub.add_parser("report", help="run every study and write the results report")
     report.add_argument("--out", help="folder of the studies' results; the report is OUT.md "
-                                      "(default docs/results; out/results-quick with --quick)")
+                                      "(default out/results; out/results-quick with --quick; "
+                                      "--out docs/results refreshes the committed report)")
     report.add_argument("--quick", action="store_true", help="reduced studies (for a smoke test)")
     report.add_argument("--engine", default="reference", help=ENGINE_HELP + " (default reference)")
     report.add_argument("--workers", type=int, default=2)

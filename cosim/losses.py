@@ -45,15 +45,56 @@ def losses_db(power_dbm, windows):
 def loss_series(power_dbm, T, every):
     """Loss over time (mean over realizations of P_ideal - P_x), in bins of ``every`` s.
 
-    Returns dict ``t`` (bin centres, s) and scheme -> bin means (dB), as plain lists.
+    Returns dict ``t`` (bin centres, s), scheme -> bin means (dB) and ``se``: scheme -> the
+    standard error of each bin mean over the realizations (None for one realization), as plain
+    lists.
     """
     ideal = power_dbm["ideal"]
-    K = ideal.shape[1]
+    R, K = ideal.shape
     width = max(1, int(round(every / T)))
     starts = np.arange(0, K, width)
-    out = {"t": [float((s + min(width, K - s) / 2) * T) for s in starts]}
+    counts = np.diff(np.append(starts, K))
+    out = {"t": [float((s + min(width, K - s) / 2) * T) for s in starts], "se": {}}
     for m, p in power_dbm.items():
         if m != "ideal":
-            loss = np.mean(ideal - p, axis=0)
-            out[m] = (np.add.reduceat(loss, starts) / np.diff(np.append(starts, K))).tolist()
+            per_realization = np.add.reduceat(ideal - p, starts, axis=1) / counts
+            out[m] = per_realization.mean(axis=0).tolist()
+            out["se"][m] = ((per_realization.std(axis=0, ddof=1) / np.sqrt(R)).tolist()
+                            if R > 1 else [None] * len(starts))
     return out
+
+
+def peak_losses(power_dbm, T, T_M):
+    """The largest loss over time of each scheme, defined at every step, so that it does not
+    depend on how a plot bins the series.
+
+    Two peaks per scheme: ``step``, the largest realization-mean loss at one step, and
+    ``fix_period``, the largest realization-mean loss averaged over one localizer period T_M
+    centred on a step (which removes the saw-tooth of the fix cycle: a fix's loss grows until
+    the next fix). Each is ``{"db", "t", "se"}``: the peak (dB), the time it occurs (s) and the
+    standard error over the realizations of the loss at that time (None for one realization).
+
+    ``power_dbm``: dict scheme -> (R, K) array, 'ideal' among them.
+    """
+    ideal = power_dbm["ideal"]
+    R, K = ideal.shape
+    width = min(K, max(1, int(round(T_M / T))))
+    out = {}
+    for m, p in power_dbm.items():
+        if m == "ideal":
+            continue
+        loss = ideal - p
+        summed = np.cumsum(np.pad(loss, ((0, 0), (1, 0))), axis=1)
+        over_period = (summed[:, width:] - summed[:, :-width]) / width
+        out[m] = {kind: _peak(values, T, offset)
+                  for kind, values, offset in (("step", loss, 0.0),
+                                               ("fix_period", over_period, (width - 1) / 2))}
+    return out
+
+
+def _peak(values, T, offset):
+    mean = values.mean(axis=0)
+    j = int(np.argmax(mean))
+    R = values.shape[0]
+    se = float(np.std(values[:, j], ddof=1) / np.sqrt(R)) if R > 1 else None
+    return {"db": float(mean[j]), "t": float((j + offset) * T), "se": se}

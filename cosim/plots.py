@@ -6,11 +6,13 @@ touches the user's backend.
 """
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from .estimates import point_estimate
 from .files import save_figure
 
 COLOURS = {"ideal": "black", "naive": "tab:red", "ops": "tab:blue", "opa": "tab:green",
@@ -24,29 +26,59 @@ STUDY_DPI = 110
 # --- one run ----------------------------------------------------------------------------------
 
 def plot_power(result, out_dir):
-    """Fig. Pr(c) style: received power of each scheme over time (first realisation)."""
-    fig = Figure(figsize=(8, 4.5))
-    ax = fig.subplots()
-    for m in result.modes:
-        loss = result.losses_db.get(m, {}).get("whole")
-        label = m if loss is None else f"{m} (loss {loss:.3g} dB)"
-        ax.plot(result.t, result.power_dbm[m][0], color=COLOURS.get(m), lw=1.2, label=label)
+    """Fig. Pr(c) style: received power of each scheme over time and, below, its loss against
+    the ideal (the dB differences are invisible on the absolute scale); first realisation."""
+    fig = Figure(figsize=(8, 6.5))
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    _draw_power(top, bottom, result, 0)
     cfg = result.scenario.config
-    ax.set(xlabel="time (s)", ylabel="received power (dBm)",
-           title=f"{result.scenario.name} ({result.scenario.profile}): t_d = {cfg.t_d * 1e3:g} ms, "
-                 f"sigma_n = {cfg.sigma_n:g} m, {cfg.power} power, {cfg.reflection} reflection")
-    ax.title.set_fontsize(9)
-    ax.grid(alpha=0.3)
-    ax.legend()
+    top.set_title(f"{result.scenario.name} ({result.scenario.profile}): t_d = "
+                  f"{cfg.t_d * 1e3:g} ms, sigma_n = {cfg.sigma_n:g} m, {cfg.power} power, "
+                  f"{cfg.reflection} reflection\nrealisation 1 of {cfg.realizations} shown "
+                  "(losses in the legend: the mean over all)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, Path(out_dir) / "power.png", RUN_DPI)
 
 
+def _draw_power(top, bottom, result, row, band=False):
+    """Power (top) and loss against the ideal (bottom) of realisation ``row``; with ``band``,
+    the loss's mean +- one standard error over the realisations, shaded."""
+    ideal = result.power_dbm["ideal"]
+    for m in result.modes:
+        loss = result.losses_db.get(m, {}).get("whole")
+        label = m if loss is None else f"{m} (loss {loss:.3g} dB)"
+        top.plot(result.t, result.power_dbm[m][row], color=COLOURS.get(m), lw=1.1, label=label)
+        if m == "ideal":
+            continue
+        diff = ideal - result.power_dbm[m]
+        bottom.plot(result.t, diff[row], color=COLOURS.get(m), lw=0.9, label=m)
+        if band and diff.shape[0] > 1:
+            mean = diff.mean(axis=0)
+            se = diff.std(axis=0, ddof=1) / np.sqrt(diff.shape[0])
+            bottom.fill_between(result.t, mean - se, mean + se, color=COLOURS.get(m),
+                                alpha=0.25, lw=0)
+    top.set_ylabel("received power (dBm)")
+    bottom.set(xlabel="time (s)", ylabel="loss vs ideal (dB)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    top.legend(fontsize=8)
+
+
 def plot_trajectory(result, out_dir):
-    """Fig. Pr(a)/(b) style: x and y of the true path, the fixes and each prediction."""
-    fig = Figure(figsize=(8, 6))
-    axes = fig.subplots(2, 1, sharex=True)
-    for i, ax in enumerate(axes):
+    """Fig. Pr(a)/(b) style: the true path, the fixes and each prediction, per coordinate (z
+    too where it varies)."""
+    axes_shown = [i for i in range(3) if i < 2 or np.ptp(result.p[:, 2]) > 1e-9]
+    fig = Figure(figsize=(8, 3 * len(axes_shown)))
+    axes = fig.subplots(len(axes_shown), 1, sharex=True)
+    _draw_prediction(axes, result, axes_shown)
+    axes[0].set_title(f"{result.scenario.name}: true path, fixes and r_hat (predicted for "
+                      "t + t_d_hat); realisation 1")
+    fig.tight_layout()
+    save_figure(fig, Path(out_dir) / "trajectory.png", RUN_DPI)
+
+
+def _draw_prediction(axes, result, coordinates):
+    for ax, i in zip(axes, coordinates):
         ax.plot(result.t, result.p[:, i], color="black", lw=1.5, label="exact")
         ax.plot(result.fix_t, result.fix_y[:, i], "o", color="gray", ms=4, label="fixes")
         for m in result.modes:
@@ -56,10 +88,63 @@ def plot_trajectory(result, out_dir):
         ax.grid(alpha=0.3)
     axes[0].legend(ncol=5, fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    axes[0].set_title(f"{result.scenario.name}: true path, fixes and r_hat (predicted for t + t_d_hat)")
-    fig.tight_layout()
-    save_figure(fig, Path(out_dir) / "trajectory.png", RUN_DPI)
 
+
+# --- the paper's other figures ----------------------------------------------------------------
+
+def plot_prediction(clean, noisy, path):
+    """Fig. Pr: (a) x, y without noise, (b) with noise, (c) power and (d) loss vs ideal of the
+    noisy run (its first realisation; the loss's mean +- se over all shaded)."""
+    fig = Figure(figsize=(12, 8))
+    grid = fig.add_gridspec(2, 2)
+    for col, (result, tag) in enumerate(((clean, "(a)"), (noisy, "(b)"))):
+        sub = grid[0, col].subgridspec(2, 1, hspace=0.05)
+        axes = [fig.add_subplot(sub[0])]
+        axes.append(fig.add_subplot(sub[1], sharex=axes[0]))
+        _draw_prediction(axes, result, [0, 1])
+        axes[0].set_title(f"{tag} sigma_n = {result.scenario.config.sigma_n:g} m", fontsize=9)
+    sub = grid[1, :].subgridspec(1, 2, wspace=0.25)
+    top, bottom = fig.add_subplot(sub[0]), fig.add_subplot(sub[1])
+    _draw_power(top, bottom, noisy, 0, band=True)
+    top.set_title("(c) received power, the realisation of (b)", fontsize=9)
+    bottom.set_title("(d) loss vs ideal (shaded: mean +- se)", fontsize=9)
+    bottom.set_xlabel("time (s)")
+    fig.tight_layout()
+    save_figure(fig, path, STUDY_DPI)
+
+
+def plot_car_motion(motions, path):
+    """golf(a): acceleration and speed of each car over time; ``motions``: name -> (t, |a|,
+    |v|) in s, m/s^2, m/s."""
+    fig = Figure(figsize=(8, 5))
+    acc_ax, speed_ax = fig.subplots(2, 1, sharex=True)
+    for name, (t, acc, speed) in motions.items():
+        acc_ax.plot(t, acc, lw=1.2, label=name)
+        speed_ax.plot(t, speed * 3.6, lw=1.2, label=name)
+    speed_ax.axhline(100, color="gray", ls=":", lw=1, label="100 km/h")
+    acc_ax.set_ylabel("acceleration (m/s^2)")
+    speed_ax.set(xlabel="time (s)", ylabel="speed (km/h)")
+    for ax in (acc_ax, speed_ax):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, STUDY_DPI)
+
+
+def plot_drone_motion(t, p, speed, acc, path):
+    """drone(a)/(b): the 3-D path and the speed and acceleration magnitudes over time."""
+    fig = Figure(figsize=(11, 4.5))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax3.plot(p[:, 0], p[:, 1], p[:, 2], lw=1, color="tab:blue")
+    ax3.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title="(a) path")
+    ax = fig.add_subplot(1, 2, 2)
+    ax.plot(t, speed, color="tab:blue", lw=1.1, label="speed (m/s)")
+    ax.plot(t, acc, color="tab:red", lw=1.1, label="acceleration (m/s^2)")
+    ax.set(xlabel="time (s)", title="(b) speed and acceleration magnitudes")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, STUDY_DPI)
 
 
 # --- a study ---------------------------------------------------------------------------------
@@ -81,54 +166,141 @@ def _label_of(study, window):
 
 
 def plot_study(study, records, path):
-    """Draw the study's figure (kind ``lines``, ``series`` or ``surface``) into ``path``."""
+    """Draw the study's figure into ``path``: ``lines`` (loss vs x, one panel per value of the
+    ``panels`` axes), ``surface`` (drawn as slices: loss vs x, one panel per y value, so that
+    the lowest scheme and the error bands can be read), ``bars`` (x is a category such as the
+    scenario) or ``series`` (loss over time). Every stochastic value carries one standard
+    error (band or bar)."""
     plot = study.plot
     kind = plot.get("kind", "lines")
     window = plot.get("window", "whole")
-    panels = _panels(study, records, list(plot.get("panels", [])))
+    names = list(plot.get("panels", [])) + ([plot["y"]] if kind == "surface" else [])
     modes = [m for m in plot.get("modes", study.modes) if m in study.modes]
+    panels = [(title, recs, group) for group in _mode_groups(kind, modes)
+              for title, recs in _panels(study, records, names)]
     n = len(panels)
-    cols = min(n, plot.get("columns", 2))
+    cols = min(n, plot.get("columns", 3 if kind == "surface" else 2))
     rows = math.ceil(n / cols)
-    subplot_kw = {"projection": "3d"} if kind == "surface" else {}
     fig = Figure(figsize=(6.2 * cols, 4.6 * rows))
-    axes = fig.subplots(rows, cols, squeeze=False, subplot_kw=subplot_kw)
-    for ax, (title, recs) in zip(axes.flat, panels):
-        if kind == "lines":
-            _draw_lines(ax, study, recs, modes, window)
-        elif kind == "series":
+    axes = fig.subplots(rows, cols, squeeze=False)
+    for ax, (title, recs, modes) in zip(axes.flat, panels):
+        if kind == "series":
             _draw_series(ax, study, recs, modes)
+        elif kind == "bars":
+            _draw_bars(ax, study, recs, modes, window)
         else:
-            _draw_surface(ax, study, recs, modes, window)
+            _draw_lines(ax, study, recs, modes, window, names)
+        if kind in ("lines", "surface", "series"):
+            _draw_paper(ax, study, recs, modes)
+        ax.legend(fontsize=7, ncol=2)
         ax.set_title(title, fontsize=9)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     fig.suptitle(f"{study.name}: {study.description}"[:140], fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     save_figure(fig, path, STUDY_DPI)
 
 
-def _draw_lines(ax, study, recs, modes, window):
+def _mode_groups(kind, modes):
+    """Lines of more than four modes are split into two rows of panels, so that seven curves
+    do not hide each other: the paper's schemes, and the reference predictors beside OPS."""
+    paper = [m for m in modes if m in ("naive", "ops", "opa")]
+    reference = [m for m in modes if m not in paper]
+    if kind not in ("lines", "series") or len(modes) <= 4 or not paper or not reference:
+        return [modes]
+    return [paper, (["ops"] if "ops" in modes else []) + reference]
+
+
+def paper_value(text):
+    """The number in a paper entry such as "slightly > 4.3", "~0.3" or "5.6e-4"; None for
+    words ("> OPS", "drops sharply")."""
+    match = re.search(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text or "")
+    return float(match.group()) if match else None
+
+
+def _draw_paper(ax, study, recs, modes):
+    """The paper's values where it prints numbers, as black-edged markers in the mode's colour
+    (at one x), dashed segments (over a range of x, or a window of time) or a dotted line (a
+    value for the whole figure), labelled "paper"."""
+    plot, labelled = study.plot, False
+    x = "t" if plot.get("kind") == "series" else plot.get("x")
+    for check in study.paper:
+        where = dict(check.get("where", {}))
+        at = where.pop(x, None)
+        if any(not all(r["params"].get(k) == v for r in recs) for k, v in where.items()
+               if not isinstance(v, dict)):
+            continue                          # the check is about another panel's points
+        span = plot.get("shade", {}).get(check.get("window")) if x == "t" else None
+        if not span and check.get("reduce") != "peak" and \
+                check.get("window", plot.get("window", "whole")) != plot.get("window", "whole"):
+            continue                          # the paper's value is of another window
+        for mode in modes:
+            value = paper_value(check.get("paper", {}).get(mode))
+            if value is None or (plot.get("yscale") == "log" and value <= 0):
+                continue
+            style = dict(color=COLOURS.get(mode), label=None if labelled else "paper")
+            if isinstance(at, (int, float)):
+                ax.plot([at], [value], marker="*", ms=11, mec="black", ls="", **style)
+            elif isinstance(at, dict) or span:
+                lo, hi = span or (at.get("min", min(r["params"][x] for r in recs)),
+                                  at.get("max", max(r["params"][x] for r in recs)))
+                ax.plot([lo, hi], [value, value], ls="--", lw=2, **style)
+            else:
+                ax.axhline(value, ls=":", lw=1.5, **style)
+            labelled = True
+
+
+def _with_errors(recs, mode, window):
+    """(values, standard errors) of the records' ``mode`` loss, NaN where missing."""
+    estimates = [point_estimate(r, mode, window) for r in recs]
+    return (np.array([np.nan if e is None else e.value for e in estimates]),
+            np.array([np.nan if e is None or e.se is None else e.se for e in estimates]))
+
+
+def _draw_lines(ax, study, recs, modes, window, panel_names):
     plot = study.plot
     x = plot["x"]
-    others = [a for a in study.axes if a != x and a not in plot.get("panels", [])]
+    others = [a for a in study.axes if a != x and a not in panel_names]
     groups = _panels(study, recs, others)
     styles = ["-", "--", ":", "-."]
+    categorical = plot.get("xcategorical", False)
+    ticks = sorted({r["params"][x] for r in recs})
     for gi, (gtitle, grecs) in enumerate(groups):
         grecs = sorted(grecs, key=lambda r: r["params"][x])
         xs = [r["params"][x] for r in grecs]
+        pos = np.array([ticks.index(v) for v in xs] if categorical else xs, float)
         for m in modes:
-            ys = [r["losses_db"][m].get(window) for r in grecs]
-            ys = [np.nan if y is None else y for y in ys]
+            ys, se = _with_errors(grecs, m, window)
             label = m if not gtitle else f"{m} ({gtitle})"
-            ax.plot(xs, ys, marker="o", ms=3, lw=1.2, color=COLOURS.get(m),
+            if plot.get("yscale") == "log":
+                ys = np.where(ys > 0, ys, np.nan)       # an exact 0 has no place on a log axis
+            ax.plot(pos, ys, marker="o", ms=3, lw=1.2, color=COLOURS.get(m),
                     ls=styles[gi % 4] if others else STYLES.get(m, "-"), label=label)
-    ax.set_xscale(plot.get("xscale", "linear"))
+            if np.isfinite(se).any():
+                ax.fill_between(pos, ys - se, ys + se, color=COLOURS.get(m), alpha=0.2, lw=0)
+    if categorical:
+        ax.set_xticks(range(len(ticks)), [f"{v:g}" for v in ticks])
+    else:
+        ax.set_xscale(plot.get("xscale", "linear"))
     ax.set_yscale(plot.get("yscale", "linear"))
     ax.set_xlabel(plot.get("xlabel", x))
     ax.set_ylabel(plot.get("ylabel", _label_of(study, window)))
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2)
+
+
+def _draw_bars(ax, study, recs, modes, window):
+    x = study.plot["x"]
+    categories = list(dict.fromkeys(r["params"][x] for r in recs))
+    width = 0.8 / max(1, len(modes))
+    for i, m in enumerate(modes):
+        ordered = [next(r for r in recs if r["params"][x] == c) for c in categories]
+        ys, se = _with_errors(ordered, m, study.plot.get("window", window))
+        ax.bar(np.arange(len(categories)) + (i - (len(modes) - 1) / 2) * width, ys, width,
+               yerr=np.where(np.isfinite(se), se, 0), color=COLOURS.get(m), label=m,
+               capsize=2)
+    ax.set_xticks(range(len(categories)), [str(c) for c in categories])
+    ax.set_ylabel(study.plot.get("ylabel", _label_of(study, window)))
+    ax.grid(alpha=0.3, axis="y")
 
 
 def _draw_series(ax, study, recs, modes):
@@ -137,43 +309,19 @@ def _draw_series(ax, study, recs, modes):
         if not s:
             continue
         for m in modes:
-            ys = [np.nan if v is None else v for v in s[m]]
+            ys = np.array([np.nan if v is None else v for v in s[m]])
             ax.plot(s["t"], ys, lw=1.1, color=COLOURS.get(m), ls=STYLES.get(m, "-"),
                     label=m)
+            se = np.array([np.nan if v is None else v for v in s.get("se", {}).get(m, [])])
+            if len(se) == len(ys) and np.isfinite(se).any():
+                ax.fill_between(s["t"], ys - se, ys + se, color=COLOURS.get(m), alpha=0.2, lw=0)
     for name, span in study.plot.get("shade", {}).items():
         ax.axvspan(*span, color="gray", alpha=0.12, label=name)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(study.plot.get("ylabel", "average loss P_i - P_x (dB)"))
     ax.set_yscale(study.plot.get("yscale", "linear"))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
 
-
-def _draw_surface(ax, study, recs, modes, window):
-    plot = study.plot
-    xn, yn = plot["x"], plot["y"]
-    xs = sorted({r["params"][xn] for r in recs})
-    ys = sorted({r["params"][yn] for r in recs})
-    tx = np.log10 if plot.get("xscale") == "log" else (lambda v: np.asarray(v, float))
-    ty = np.log10 if plot.get("yscale") == "log" else (lambda v: np.asarray(v, float))
-    X, Y = np.meshgrid(tx(xs), ty(ys), indexing="ij")
-    index = {(r["params"][xn], r["params"][yn]): r for r in recs}
-    for m in modes:
-        Z = np.full(X.shape, np.nan)
-        for i, xv in enumerate(xs):
-            for j, yv in enumerate(ys):
-                r = index.get((xv, yv))
-                if r is not None and r["losses_db"][m].get(window) is not None:
-                    Z[i, j] = r["losses_db"][m][window]
-        ax.plot_surface(X, Y, Z, color=COLOURS.get(m), alpha=0.45, linewidth=0.3,
-                        edgecolor=COLOURS.get(m), label=m)
-    ax.set_xlabel(("log10 " if plot.get("xscale") == "log" else "") + plot.get("xlabel", xn))
-    ax.set_ylabel(("log10 " if plot.get("yscale") == "log" else "") + plot.get("ylabel", yn))
-    ax.set_zlabel("loss (dB)")
-    ax.legend(fontsize=7)
-
-
-# --- the delay analysis ----------------------------------------------------------------------
 
 def _colour(label):
     return COLOURS.get(label.split(" ")[0])

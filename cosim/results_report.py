@@ -15,14 +15,21 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.datafiles import read_json, read_text
+from .estimates import (Estimate, crossover, extreme_estimate, format_estimate,
+                        independent_seeds, mean_estimate, peak_estimate, point_estimate)
 from .delay_analysis import run_analysis
 from .files import atomic_write
+from .cross_check import cross_check_markdown
+from .gap_report import GAP_FIGURE, gap_markdown
+from .paper_figures import car_section, drone_section, prediction_section
+from .scenarios import available_scenarios, load_profiles, load_scenario
 from .sweep.execute import run_sweep
 from .sweep.store import check_replaces_same_run, warn
 from .sweep.study import MAX_POINTS, available_studies, load_study
 
 PAPER_MODES = ("naive", "ops", "opa")
-REPORT_ORDER = ("noise", "tm", "td", "tdhat", "cars", "drone", "gauss-markov", "goal", "ue1-goal",
+ROUNDING_DB = 1e-12     # losses this close are equal up to rounding (a tie, not a winner)
+REPORT_ORDER = ("noise", "duration", "tm", "td", "tdhat", "cars", "drone", "gauss-markov", "goal", "ue1-goal",
                 "q-sensitivity")
 
 
@@ -50,18 +57,19 @@ def select(records, where):
 
 
 def reduce_losses(records, mode, window, how="mean"):
-    """One number from the selected records: mean / max / min of a window's loss, or ``peak``
-    (the largest value of the loss-over-time series, averaged over the records)."""
+    """One :class:`~ris_predictive_control.cosim.estimates.Estimate` from the selected records:
+    the mean / max / min of a window's loss over the points, or ``peak`` (the largest loss over
+    time, averaged over one fix period: :func:`~ris_predictive_control.cosim.losses.peak_losses`;
+    the mean over the records if several). None if no record has the number."""
     if how == "peak":
-        values = [max(v for v in r["series"][mode] if v is not None)
-                  for r in records if "series" in r]
+        peaks = [peak_estimate(r, mode) for r in records]
+        estimates = [p[0] for p in peaks if p is not None]
         how = "mean"
     else:
-        values = [r["losses_db"][mode].get(window) for r in records if mode in r["losses_db"]]
-    values = [v for v in values if v is not None]
-    if not values:
-        return None
-    return float({"mean": np.mean, "max": np.max, "min": np.min}[how](values))
+        estimates = [point_estimate(r, mode, window) for r in records]
+    if how == "mean":
+        return mean_estimate(estimates, independent_seeds(records))
+    return extreme_estimate(estimates, how)
 
 
 def fmt(value):
@@ -101,6 +109,133 @@ def check_rows(study, records):
     return out
 
 
+def crossing_lines(study, records):
+    """Markdown lines: for each of the study's ``crossings``, per profile, the x where ``mode``
+    starts to lose more than ``other`` (interpolated between the grid points, in log x on a log
+    axis) and the two grid points around it, with the paired difference and its standard
+    error."""
+    lines = []
+    x, window = study.plot.get("x"), study.plot.get("window", "whole")
+    log = study.plot.get("xscale") == "log"
+    profiles = study.axes.get("profile") or [study.parameters.get("profile", "")]
+    for c in study.crossings:
+        mode, other = c["mode"], c["other"]
+        parts = []
+        for prof in profiles:
+            recs = sorted((r for r in records if r["params"].get("profile", prof) == prof
+                           and x in r["params"]), key=lambda r: r["params"][x])
+            pairs = [(r, point_estimate(r, mode, window), point_estimate(r, other, window))
+                     for r in recs]
+            pairs = [(r, a, b) for r, a, b in pairs if a is not None and b is not None]
+            xs = np.array([r["params"][x] for r, _, _ in pairs], float)
+            diffs = [paired_difference(r, mode, other, window) for r, _, _ in pairs]
+            signs = " ".join(_sign(d) for d in diffs)
+            at = crossover(np.log10(xs) if log else xs, [a.value for _, a, _ in pairs],
+                           [b.value for _, _, b in pairs])
+            where = f"{prof or 'ours'}: "
+            if diffs and diffs[0] is not None and diffs[0].value >= 0:
+                where += f"already at the first grid point, {x} = {xs[0]:.3g}"
+            elif at is None:
+                where += "never on the grid"
+            else:
+                at = 10 ** at if log else at
+                i = int(np.searchsorted(xs, at))
+                where += (f"{x} = {at:.2g} (between {xs[i - 1]:.3g}, where {mode} - {other} = "
+                          f"{format_estimate(diffs[i - 1], fmt)} dB, and {xs[i]:.3g}, "
+                          f"{format_estimate(diffs[i], fmt)} dB)")
+            parts.append(f"{where}; the sign of {mode} - {other} at each {x}: {signs}")
+        lines += [f"**Where {mode} starts to lose more than {other}** (`{window}` window; "
+                  f"paper: {c.get('paper') or '-'}; signs: + more, - less, ~ within two "
+                  "standard errors): " + "; ".join(parts) + ".", ""]
+    return lines
+
+
+def _sign(d):
+    if d is None:
+        return "?"
+    if abs(d.value) <= ROUNDING_DB or (d.se is not None and abs(d.value) <= 2 * d.se):
+        return "~"
+    return "+" if d.value > 0 else "-"
+
+
+def _value_text(v):
+    return f"{v:.3g}" if isinstance(v, float) else str(v)
+
+
+def lowest_scheme_lines(study, records, modes=PAPER_MODES):
+    """Markdown: for a surface study, per profile, which of the paper's schemes has the lowest
+    loss at each grid point (rows: the plot's y, columns: its x); a point where the lowest two
+    differ by less than two standard errors of their paired difference is marked ``~``."""
+    if study.plot["kind"] != "surface":
+        return []
+    xn, yn, window = study.plot["x"], study.plot["y"], study.plot.get("window", "whole")
+    lines = []
+    for prof in study.axes.get("profile") or [study.parameters.get("profile", "")]:
+        recs = [r for r in records if r["params"].get("profile", prof) == prof]
+        index = {(r["params"][xn], r["params"][yn]): r for r in recs}
+        xs, ys = sorted({k[0] for k in index}), sorted({k[1] for k in index})
+        rows = []
+        for y in ys:
+            row = [f"{yn} = {_value_text(y)}"]
+            for x in xs:
+                r = index.get((x, y))
+                vals = {m: r["losses_db"][m].get(window) for m in modes} if r else {}
+                vals = {m: v for m, v in vals.items() if v is not None}
+                if len(vals) < 2:
+                    row.append("-")
+                    continue
+                first, second = sorted(vals, key=vals.get)[:2]
+                d = paired_difference(r, second, first, window)
+                close = d is not None and (abs(d.value) <= ROUNDING_DB or (
+                    d.se is not None and d.value <= 2 * d.se))
+                row.append(first + (" ~" if close else ""))
+            rows.append(row)
+        lines += [f"**Lowest of {', '.join(modes)}{f', {prof}' if prof else ''}** (`{window}` "
+                  f"window; ~: the next one is within two standard errors, or equal up to "
+                  f"rounding)", "",
+                  _md_table([""] + [f"{xn} = {_value_text(x)}" for x in xs], rows), ""]
+    return lines
+
+
+def margin_lines(study, records, reference="ops"):
+    """Markdown: for a surface study, each mode's largest and smallest loss minus
+    ``reference``'s over the grid (paired, with its standard error) and where, per profile."""
+    if study.plot["kind"] != "surface" or reference not in study.modes:
+        return []
+    window = study.plot.get("window", "whole")
+    axes = [a for a in study.axes if a != "profile"]
+    rows = []
+    for prof in study.axes.get("profile") or [study.parameters.get("profile", "")]:
+        recs = [r for r in records if r["params"].get("profile", prof) == prof]
+        for mode in (m for m in study.modes if m != reference):
+            diffs = [(paired_difference(r, mode, reference, window), r) for r in recs]
+            diffs = [(d, r) for d, r in diffs if d is not None]
+            if not diffs:
+                continue
+            (hi, r_hi), (lo, r_lo) = (max(diffs, key=lambda v: v[0].value),
+                                      min(diffs, key=lambda v: v[0].value))
+            where = [", ".join(f"{a} = {_value_text(r['params'][a])}" for a in axes)
+                     for r in (r_hi, r_lo)]
+            rows.append([prof, mode, format_estimate(hi, fmt), where[0],
+                         format_estimate(lo, fmt), where[1]])
+    return [f"**Loss minus {reference}'s** (`{window}` window, dB; paired over the same "
+            "realisations)", "",
+            _md_table(["profile", "mode", "largest", "at", "smallest", "at"], rows), ""]
+
+
+def paired_difference(record, mode, other, window):
+    """The :class:`~ris_predictive_control.cosim.estimates.Estimate` of ``mode`` - ``other``
+    at one point: both see the same realizations, so the error is that of the paired
+    per-realization differences."""
+    per = record.get("per_realization", {})
+    a, b = per.get(mode, {}).get(window), per.get(other, {}).get(window)
+    if a is None or b is None:
+        return None
+    d = [u - v for u, v in zip(a, b) if u is not None and v is not None]
+    se = float(np.std(d, ddof=1) / np.sqrt(len(d))) if len(d) > 1 else None
+    return Estimate(float(np.mean(d)), se, len(d))
+
+
 def goal_rows(records, tolerance=0.05, candidate="adaptive", window="whole",
               others=("naive", "ops", "opa", "kf-cv", "kf-ca")):
     """Per point: best of ``others`` vs ``candidate`` (and imm); ``ok`` when within tolerance."""
@@ -112,18 +247,21 @@ def goal_rows(records, tolerance=0.05, candidate="adaptive", window="whole",
             continue
         best_mode = min(vals, key=vals.get)
         cand = L[candidate].get(window)
-        se = None
-        per = r.get("per_realization", {})
-        if candidate in per and best_mode in per and len(per[candidate][window]) > 1:
-            d = np.array(per[candidate][window], float) - np.array(per[best_mode][window], float)
-            se = float(np.std(d, ddof=1) / np.sqrt(len(d)))
+        paired = paired_difference(r, candidate, best_mode, window)
+        se = paired.se if paired is not None else None
         rows.append({"params": r["params"], "scenario": r["scenario"], "best_mode": best_mode,
                      "best": vals[best_mode], "candidate": cand,
                      "imm": L.get("imm", {}).get(window),
                      "margin": None if cand is None else cand - vals[best_mode], "se": se,
-                     "realizations": r["realizations"],
+                     "realizations": r["realizations"], "record": r, "window": window,
+                     "candidate_mode": candidate,
                      "ok": cand is not None and cand <= vals[best_mode] + tolerance})
     return rows
+
+
+def _cell(record, mode, window):
+    """One record's loss as a table cell, mean ± standard error."""
+    return format_estimate(point_estimate(record, mode, window), fmt)
 
 
 def _md_table(header, rows):
@@ -148,8 +286,11 @@ def study_markdown(study, records, figure_path, base):
         rows = []
         for mode, paper, ours in c["rows"]:
             name = mode if mode in PAPER_MODES else f"{mode} (reference)"
-            rows.append([name, paper or "-"] + [fmt(ours[p]) for p in c["columns"]])
+            rows.append([name, paper or "-"] + [format_estimate(ours[p], fmt)
+                                                for p in c["columns"]])
         lines += [_md_table(header, rows), ""]
+    lines += crossing_lines(study, records)
+    lines += lowest_scheme_lines(study, records) + margin_lines(study, records)
     if study.notes:
         lines += [study.notes, ""]
     return "\n".join(lines)
@@ -190,8 +331,10 @@ def goal_markdown(rows, ue1_rows, tolerance=0.05):
         for r in rows:
             p = r["params"]
             table.append([r["scenario"], p.get("profile", ""), f"{p.get('sigma_n', float('nan')):.3g}",
-                          r["realizations"], f"{r['best_mode']} {fmt(r['best'])}", fmt(r["imm"]),
-                          fmt(r["candidate"]),
+                          r["realizations"],
+                          f"{r['best_mode']} {_cell(r['record'], r['best_mode'], r['window'])}",
+                          _cell(r["record"], "imm", r["window"]),
+                          _cell(r["record"], r["candidate_mode"], r["window"]),
                           f"{r['margin']:+.3f}" if r["margin"] is not None else "-",
                           "-" if r["se"] is None else f"{r['se']:.3f}",
                           "yes" if r["ok"] else "**no**"])
@@ -211,7 +354,7 @@ def goal_markdown(rows, ue1_rows, tolerance=0.05):
         lines += [_md_table(["sigma_n (m)", "realisations", "ops", "kf-cv", "kf-ca", "imm",
                              "adaptive", "target"],
                             [[r["params"]["sigma_n"], r["realizations"],
-                              *[fmt(r["losses_db"][m]["whole"]) for m in
+                              *[_cell(r, m, "whole") for m in
                                 ("ops", "kf-cv", "kf-ca", "imm", "adaptive")],
                               "<= 1.0" if r["params"]["sigma_n"] <= 0.5 else "<= 3.0"]
                              for r in ue1_rows]), ""]
@@ -219,6 +362,28 @@ def goal_markdown(rows, ue1_rows, tolerance=0.05):
 
 
 # --- the whole report -------------------------------------------------------------------------
+
+def profile_lines():
+    """Markdown table: per shipped scenario and profile, its power model, reflection and
+    duration, and what the profile changes against the scenario as printed (``as-printed``):
+    the geometry (the trajectory), the duration, the power model, the reflection."""
+    rows = []
+    for name in available_scenarios():
+        printed = load_scenario(name, profile="as-printed")
+        for prof in load_profiles():
+            sc = load_scenario(name, profile=prof)
+            changes = [what for what, differs in (
+                ("geometry", sc.trajectory != printed.trajectory),
+                ("duration", sc.config.duration != printed.config.duration),
+                ("power model", sc.config.power != printed.config.power),
+                ("reflection", sc.config.reflection != printed.config.reflection)) if differs]
+            rows.append([name, prof, sc.config.power, sc.config.reflection,
+                         f"{sc.config.duration:g} s",
+                         "(as printed)" if prof == "as-printed" else ", ".join(changes) or
+                         "nothing"])
+    return _md_table(["scenario", "profile", "power", "reflection", "duration",
+                      "changes against as-printed"], rows)
+
 
 def report_studies():
     """Shipped studies in report order (the paper's figure order, then the extra ones)."""
@@ -354,13 +519,22 @@ def run_report(out_dir, quick=False, engine="reference", workers=2, scheduler=No
         for name, study in loaded.items():
             check_replaces_same_run(out_dir / name, study, engine)
     sections, results, timings = [], {}, {}
+    figures = out_dir / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    before = {"noise": lambda: prediction_section(figures, md_path.parent, engine, quick),
+              "cars": lambda: car_section(figures, md_path.parent),
+              "drone": lambda: drone_section(figures, md_path.parent)}
     for name, study in loaded.items():
+        if name in before:
+            sections.append(before[name]())
         t0 = time.perf_counter()
         res = run_sweep(study, out_dir / name, engine=engine, workers=workers,
                         scheduler=scheduler, progress=progress, force=force)
         timings[name] = (time.perf_counter() - t0, res.ran, res.skipped)
         results[name] = res
-        sections.append(study_markdown(study, res.records, res.files["plot"], md_path.parent))
+        if study.figure != GAP_FIGURE:
+            sections.append(study_markdown(study, res.records, res.files["plot"], md_path.parent))
+    sections += [text for text in (gap_markdown(results), cross_check_markdown(results)) if text]
     delay = run_analysis(out_dir / "delay-analysis")
     goal = []
     for name in ("goal", "noise"):
@@ -378,10 +552,16 @@ def run_report(out_dir, quick=False, engine="reference", workers=2, scheduler=No
         f"(engine `{engine}`) in {total:.0f} s"
         f"{' (QUICK: reduced grids and realisations, not the published set-up)' if quick else ''}.",
         "Each study is a data file in `cosim/studies/`; the numbers below are read from "
-        "`<study>/results.json`. Profiles (docs/physics.md section 9): `paper-fit` = UE1 with x and y "
-        "swapped, the paper's printed power model, ideal reflection, 1.5 s - the set-up that "
-        "reproduces the published UE1 numbers; `as-printed` = the scenario as printed, coherent "
-        "power, varactor reflection. Modes marked (reference) are not in the paper: "
+        "`<study>/points.jsonl`. A stochastic number is given as mean ± one standard error over "
+        "its realisations (sample standard deviation / sqrt(R)); a number that averages several "
+        "grid points combines their errors as independent (sqrt(sum se^2) / n), or, where the "
+        "points share realisations, takes their mean error (an upper bound). A number without "
+        "± comes from one realisation: exact where the run is noise-free and deterministic "
+        "(the study says so), otherwise a quick run without an error estimate.", "",
+        "Profiles (docs/physics.md section 9): `paper-fit` is the set-up that reproduces the "
+        "published UE1 numbers, `as-printed` the scenario as printed. What each changes, per "
+        "scenario:", "", profile_lines(), "",
+        "Modes marked (reference) are not in the paper: "
         "Kalman filters (`controller/kalman.py`, see docs/studies.md for the Q rule).", "",
         "Known differences (docs/physics.md sections 9, 10): the high-noise plateau (paper 17.8 dB, ours about "
         "28 dB under `paper-fit`) is not reproduced; the UE2 car profiles are physical surrogates "

@@ -17,7 +17,7 @@ from .sweep.store import summary_table
 from .sweep.study import MAX_POINTS, available_studies, load_study
 
 QUICK_REPORT_DIR = Path("out") / "results-quick"
-FULL_REPORT_DIR = Path("docs") / "results"
+FULL_REPORT_DIR = Path("out") / "results"    # the committed docs/results only by --out
 
 
 def _max_points(args):

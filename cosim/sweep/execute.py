@@ -27,7 +27,7 @@ from tqdm import tqdm
 from ...controller import kalman
 from ...physics.checks import check_choice, check_count
 from ..files import output_folder
-from ..losses import loss_series, loss_windows, realization_losses
+from ..losses import loss_series, loss_windows, peak_losses, realization_losses
 from ..run import ENGINES, PARALLEL_OPTIONS, simulate
 from ..scenarios import load_scenario
 from .store import (RESULTS_FILE, append_record, check_output_files, check_replaces_same_run,
@@ -70,7 +70,16 @@ def run_point(study_data, params, engine="reference"):
     if study.series:
         series = loss_series(result.power_dbm, scenario.config.T, study.series["every"])
         record["series"] = {m: v if m == "t" else [finite_or_none(x) for x in v]
-                            for m, v in series.items()}
+                            for m, v in series.items() if m != "se"}
+        record["series"]["se"] = {m: [finite_or_none(x) for x in v]
+                                  for m, v in series["se"].items()}
+        record["series"]["every"] = study.series["every"]
+        record["peaks"] = {m: {kind: {"db": finite_or_none(peak["db"]), "t": peak["t"],
+                                      "se": finite_or_none(peak["se"])}
+                               for kind, peak in kinds.items()}
+                           for m, kinds in peak_losses(result.power_dbm, scenario.config.T,
+                                                       scenario.config.T_M).items()
+                           if m in study.modes}
     return record
 
 
@@ -251,7 +260,9 @@ class _GridWalk:
 
     def reusable(self, key):
         record = self.done.get(key)
-        return record is not None and (not self.study.series or "series" in record)
+        return record is not None and (not self.study.series or (
+            "series" in record and "peaks" in record
+            and record["series"].get("every") == self.study.series["every"]))
 
     def tasks(self):
         for params in self.study.iter_points():

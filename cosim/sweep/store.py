@@ -25,7 +25,7 @@ from ..run import RunWarning
 
 RESULTS_FILE = "points.jsonl"
 RESULT_FILES = ("results.csv", "results.json")
-# Fields every stored record has, with their JSON types (``series`` is optional).
+# Fields every stored record has, with their JSON types (``series``, ``peaks`` optional).
 _RECORD_FIELDS = {"key": str, "study": str, "params": dict, "seed": int, "scenario": str,
                   "profile": str, "engine": str, "engines": dict, "realizations": int,
                   "n_steps": int, "losses_db": dict, "per_realization": dict,
@@ -83,6 +83,13 @@ def _series_problem(series, modes):
     if not isinstance(series, dict) or not isinstance(series.get("t"), list) \
             or not all(map(_is_finite_number, series["t"])):
         return "series.t is not a list of times"
+    if "every" in series and not _is_finite_number(series["every"]):
+        return "series.every is not a number of seconds"
+    errors = series.get("se", {})
+    if not (isinstance(errors, dict) and all(
+            isinstance(v, list) and len(v) == len(series["t"]) and all(map(_is_loss, v))
+            for v in errors.values())):
+        return "series.se is not one standard error per time and mode"
     for mode in modes:
         values = series.get(mode)
         if not (isinstance(values, list) and len(values) == len(series["t"])
@@ -120,7 +127,19 @@ def record_problem(rec):
     problem = _losses_problem(rec, modes)
     if problem is None and "series" in rec:
         problem = _series_problem(rec["series"], modes)
+    if problem is None and "peaks" in rec:
+        problem = _peaks_problem(rec["peaks"], modes)
     return problem
+
+
+def _peaks_problem(peaks, modes):
+    for mode in modes:
+        kinds = peaks.get(mode) if isinstance(peaks, dict) else None
+        if not (isinstance(kinds, dict) and set(kinds) == {"step", "fix_period"} and all(
+                isinstance(k, dict) and _is_loss(k.get("db")) and _is_finite_number(k.get("t"))
+                and _is_loss(k.get("se")) for k in kinds.values())):
+            return f"peaks.{mode} is not a step and a fix_period peak (db, t, se)"
+    return None
 
 
 # --- the point store --------------------------------------------------------------------------

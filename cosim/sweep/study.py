@@ -24,7 +24,7 @@ from ..run import check_schemes
 from ..scenarios import DEFAULT_PROFILE, data_file, load_scenario, shipped_names
 
 STUDY_DIR = Path(__file__).parents[1] / "studies"
-PLOT_KINDS = ("lines", "series", "surface")
+PLOT_KINDS = ("lines", "series", "surface", "bars")
 REDUCTIONS = ("mean", "max", "min", "peak")
 # Largest grid run without asking (docs/studies.md): a bigger one is most likely a typo in a
 # count, and would run for hours before anyone noticed.
@@ -39,7 +39,7 @@ SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 _STUDY_KEYS = {"name": str, "description": str, "figure": str, "scenario": str, "modes": list,
                "parameters": dict, "axes": dict, "trajectory": dict, "seed": int,
                "common_seed": list, "series": (dict, type(None)), "plot": dict, "quick": dict,
-               "paper": list, "notes": str}
+               "paper": list, "crossings": list, "notes": str}
 _QUICK_KEYS = {"parameters": dict, "axes": dict, "series": (dict, type(None))}
 _TYPE_NAMES = {str: "a string", list: "a list", dict: "an object", int: "an integer"}
 
@@ -134,6 +134,9 @@ class Study:
     paper : list of dict
         The paper's values to compare with (used by
         :mod:`~ris_predictive_control.cosim.results_report`).
+    crossings : list of dict
+        ``{"mode", "other", "paper"}``: the report gives the x of a ``lines`` plot where
+        ``mode`` starts to lose more than ``other`` (and the paper's statement of it).
     notes : str
     path : Path
     data : dict
@@ -155,6 +158,7 @@ class Study:
     paper: list
     notes: str
     path: Path
+    crossings: list = field(default_factory=list)
     data: dict = field(repr=False, default_factory=dict)
     quick: bool = False
 
@@ -219,7 +223,7 @@ def check_study_name(name, where="study"):
 def _check_plot(plot, axes, parameters, where):
     """The plot's coordinates are numeric axes or parameters, so drawing never fails after
     the sweep has run."""
-    coordinates = {"lines": ["x"], "surface": ["x", "y"], "series": []}[plot["kind"]]
+    coordinates = {"lines": ["x"], "surface": ["x", "y"], "series": [], "bars": ["x"]}[plot["kind"]]
     panels = plot.get("panels", [])
     if not (isinstance(panels, list) and all(isinstance(p, str) for p in panels)):
         raise ValueError(f"{where}: plot panels must be a list of axis names, got {panels!r}")
@@ -229,7 +233,7 @@ def _check_plot(plot, axes, parameters, where):
         if not (isinstance(name, str) and values is not None):
             raise ValueError(f"{where}: plot {key} must name an axis or a parameter (axes: "
                              f"{', '.join(axes)}), got {name!r}")
-        if not all(_is_number(v) for v in values):
+        if plot["kind"] != "bars" and not all(_is_number(v) for v in values):
             raise ValueError(f"{where}: plot {key} {name!r} must have numeric values")
     for key in ("xscale", "yscale"):
         if key in plot:
@@ -249,6 +253,17 @@ def _check_paper(paper, where):
         check_choice(f"reduction in {at}", check.get("reduce", "mean"), REDUCTIONS)
         if not isinstance(check.get("window", ""), str):
             raise ValueError(f"{at}: 'window' must be a string")
+
+
+def _check_crossings(crossings, modes, plot, where):
+    for i, c in enumerate(crossings):
+        at = f"{where}: crossings[{i}]"
+        if not (isinstance(c, dict) and c.get("mode") in modes and c.get("other") in modes
+                and isinstance(c.get("paper", ""), str) and set(c) <= {"mode", "other", "paper"}):
+            raise ValueError(f"{at} must be {{\"mode\", \"other\", \"paper\"}} with two of the "
+                             f"study's modes, got {c!r}")
+        if plot["kind"] != "lines":
+            raise ValueError(f"{at}: crossings need a 'lines' plot (an x axis)")
 
 
 def _sample(values, most=CHECKED_PER_AXIS):
@@ -342,11 +357,13 @@ def study_from_data(data, path=None, quick=False, max_points=MAX_POINTS, check_p
     if series is not None and not (_is_number(every) and every > 0):
         raise ValueError(f"{where}: series must be {{\"every\": seconds > 0}}, got {series!r}")
     _check_paper(data.get("paper", []), where)
+    _check_crossings(data.get("crossings", []), modes, plot, where)
     study = Study(name=data["name"], description=data.get("description", ""),
                   figure=data.get("figure", ""), scenario=data["scenario"], modes=modes,
                   parameters=parameters, axes=axes, trajectory=dict(data.get("trajectory", {})),
                   seed=seed, common_seed=common, series=series, plot=plot,
                   paper=list(data.get("paper", [])), notes=data.get("notes", ""),
+                  crossings=list(data.get("crossings", [])),
                   path=Path(path) if path else None, data=data, quick=bool(quick and q))
     if check_points:
         _check_points(study, where)
@@ -379,7 +396,7 @@ def _substitute(template, params, used):
     if isinstance(template, str) and template.startswith("$"):
         name = template[1:]
         if name not in params:
-            raise ValueError(f"trajectory refers to ${name}, which is neither a parameter nor an axis")
+            raise ValueError(f"{template} is neither a parameter nor an axis")
         used.add(name)
         return params[name]
     if isinstance(template, list):
@@ -394,11 +411,14 @@ def resolve_point(study, params):
 
     Parameter names: ``scenario``, ``profile``; ``kalman.<option>`` (see
     :class:`~ris_predictive_control.controller.kalman.KalmanOptions`); ``trajectory.<key>``;
-    names used as ``$name`` in the study's ``trajectory``; everything else is a
+    names used as ``$name`` in the study's ``trajectory`` or as a parameter's value (``"M":
+    "$ris", "N": "$ris"`` ties two parameters to one axis); everything else is a
     :class:`~ris_predictive_control.cosim.scenarios.RunConfig` field.
     """
     used = set()
     trajectory = _substitute(study.trajectory, params, used)
+    params = {key: value if key in ("scenario", "profile") else _substitute(value, params, used)
+              for key, value in params.items()}
     kwargs, kalman = {"trajectory": trajectory}, {}
     name = study.scenario
     for key, value in params.items():

@@ -239,9 +239,13 @@ def test_quick_report(tmp_path):
     md = run_report(tmp_path / "results", quick=True, workers=2)
     assert md == tmp_path / "results.md"
     text = md.read_text()
-    for heading in ("Fig. PLs", "Fig. SR(a)", "Fig. SR(b)", "Fig. SR(c)", "Table golf",
-                    "Fig. drone(c)", "Fig. gm", "the goal", "Delay analysis"):
-        assert heading in text
+    for heading in ("Fig. Pr", "Fig. PLs", "Fig. SR(a)", "Fig. SR(b)", "Fig. SR(c)",
+                    "Fig. golf(a)", "Table golf", "Fig. drone(a)/(b)", "Fig. drone(c)", "Fig. gm",
+                    "The factor-2 gap", "The same point in two studies", "the goal",
+                    "Delay analysis"):
+        assert heading in text, heading
+    for png in ("fig-pr.png", "fig-golf-a.png", "fig-drone-ab.png"):
+        assert (tmp_path / "results" / "figures" / png).exists()
     assert "| 6.32 |" in text and "ours, paper-fit" in text and "adaptive (reference)" in text
     for png in ("noise/noise.png", "cars/cars.png", "drone/drone.png",
                 "delay-analysis/frequency_response.png"):

@@ -580,8 +580,9 @@ def test_report_does_not_replace_the_committed_full_report(options, fragment, co
     before = committed_report.read_bytes()
     out = committed_report.with_suffix("")
     status, err = run_cli(["report", "--out", str(out), "--no-progress", *options], capsys)
+    shipped = len(results_report.report_studies())        # the committed report has them all
     assert_one_line_error(status, err, str(committed_report), "holds a full report (engine batch, "
-                          "10 studies)", "--force", fragment)
+                          f"{shipped} studies)", "--force", fragment)
     assert committed_report.read_bytes() == before and not out.exists()
 
 
@@ -627,6 +628,18 @@ def test_a_quick_report_without_out_goes_to_out_results_quick(tmp_path, capsys, 
                           capsys)
     assert status == 0, err
     assert (tmp_path / "out" / "results-quick.md").is_file()
+    assert not (tmp_path / "docs").exists()
+
+
+def test_a_full_report_without_out_goes_to_out_results(tmp_path, capsys, monkeypatch):
+    """The committed report is docs/results.md; only an explicit --out docs/results refreshes
+    it, so a plain full run (here of one small study) lands in out/."""
+    monkeypatch.chdir(tmp_path)
+    status, err = run_cli(["report", "--studies", "ue1-goal", "--engine", "batch",
+                           "--no-progress"], capsys)
+    assert status == 0, err
+    assert (tmp_path / "out" / "results.md").is_file()
+    assert (tmp_path / "out" / "results" / "ue1-goal" / "points.jsonl").is_file()
     assert not (tmp_path / "docs").exists()
 
 
