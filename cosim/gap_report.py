@@ -112,8 +112,9 @@ def gap_markdown(results):
         "OPA and OPS as the paper's table orders them) in the window the paper reports: UE1 "
         "and UE4 the whole run, UE2 7-11 s. UE1 runs noise-free (one exact realisation); the "
         "others give mean ± se.", "", *lines, "", verdict, "",
-        "Not tested by a study: the time step of the Gauss-Markov recursion (the paper gives "
-        "the recursion with T = 1 ms, the step used); averaging the powers linearly before "
+        "Not tested by a study: the element spacing and the RIS size beyond 15 and 60 (the "
+        "paper gives D = lambda/2 and M = N = 30, used here); the time step of the Gauss-Markov "
+        "recursion (the paper gives the recursion with T = 1 ms, the step used); averaging the powers linearly before "
         "taking dB instead of averaging the dB (with the ideal power nearly constant over a "
         "window, the dB of a mean power is at least the mean of the dB, so linear averaging "
         "can only lower a loss, not double it).", ""])
