@@ -10,7 +10,6 @@ x = sum_j mu_j x_j. The FMU's ``imm.c`` runs the same steps.
 """
 
 import numpy as np
-from filterpy.kalman import IMMEstimator
 
 
 class IMM:
@@ -25,6 +24,7 @@ class IMM:
     def __init__(self, filters, stay):
         self.filters = filters
         markov = np.array([[stay, 1.0 - stay], [1.0 - stay, stay]])
+        from filterpy.kalman import IMMEstimator      # on first use (see kalman_filter.py)
         self._imm = IMMEstimator([f.kf for f in filters], [0.5, 0.5], markov)
         self.weights = self._imm.mu.copy()
 

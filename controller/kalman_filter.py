@@ -16,8 +16,9 @@ Every matrix here keeps the per-axis (Kronecker) structure for CV and CA alone; 
 mixing (:mod:`~ris_predictive_control.controller.imm`) couples the axes.
 """
 
+import functools
+
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 DIM = 9
 MEASUREMENT = np.hstack([np.eye(3), np.zeros((3, 6))])
@@ -62,23 +63,30 @@ def gaussian_log_likelihood(e, S):
     return -0.5 * (3.0 * LOG_TWO_PI + 2.0 * float(np.sum(np.log(np.diag(L)))) + float(z @ z))
 
 
-class SymmetricKalmanFilter(KalmanFilter):
-    """filterpy's filter with P symmetrised after each step and the exact log-likelihood."""
+@functools.lru_cache(maxsize=None)
+def symmetric_filter_class():
+    """filterpy's ``KalmanFilter`` with P symmetrised after each step and the exact
+    log-likelihood. Built on first use: importing filterpy.kalman imports scipy.stats (about
+    0.7 s), which a run without a Kalman mode (the main job) should not pay."""
+    from filterpy.kalman import KalmanFilter
 
-    def predict(self, u=None, B=None, F=None, Q=None):
-        super().predict(u, B, F, Q)
-        self.P = 0.5 * (self.P + self.P.T)
+    class SymmetricKalmanFilter(KalmanFilter):
+        def predict(self, u=None, B=None, F=None, Q=None):
+            super().predict(u, B, F, Q)
+            self.P = 0.5 * (self.P + self.P.T)
 
-    def update(self, z, R=None, H=None):
-        super().update(z, R, H)
-        self.P = 0.5 * (self.P + self.P.T)
+        def update(self, z, R=None, H=None):
+            super().update(z, R, H)
+            self.P = 0.5 * (self.P + self.P.T)
 
-    @property
-    def log_likelihood(self):
-        """log-likelihood of the last measurement's innovation."""
-        if self._log_likelihood is None:
-            self._log_likelihood = gaussian_log_likelihood(self.y, self.S)
-        return self._log_likelihood
+        @property
+        def log_likelihood(self):
+            """log-likelihood of the last measurement's innovation."""
+            if self._log_likelihood is None:
+                self._log_likelihood = gaussian_log_likelihood(self.y, self.S)
+            return self._log_likelihood
+
+    return SymmetricKalmanFilter
 
 
 class MotionFilter:
@@ -97,7 +105,7 @@ class MotionFilter:
 
     def __init__(self, model, density, r_var, v_prior, a_prior):
         self.model, self.density = model, density
-        kf = SymmetricKalmanFilter(dim_x=DIM, dim_z=3)
+        kf = symmetric_filter_class()(dim_x=DIM, dim_z=3)
         kf.H = MEASUREMENT.copy()
         kf.R = r_var * np.eye(3)
         self.kf = kf

@@ -17,8 +17,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.signal import lfilter
 
 from ..physics.checks import check_count, check_positive, check_vector
 from ..physics.datafiles import check_increasing, read_csv, read_json
@@ -482,6 +480,7 @@ def load_tii_csv(path, t_start=TII_T_START_S, t_end=TII_T_END_S, center=None, T=
     first = max(np.searchsorted(time, t_start, side="right") - 1 - TII_SPLINE_MARGIN_SAMPLES, 0)
     last = min(np.searchsorted(time, t_end, side="left") + 1 + TII_SPLINE_MARGIN_SAMPLES, time.size)
     swapped = xyz[first:last][:, [1, 0, 2]]
+    from scipy.interpolate import CubicSpline      # scipy on first use: not in every run
     spline = CubicSpline(time[first:last] - t_start, swapped, axis=0)
     n_out = int(math.floor((t_end - t_start) / step + TIME_TOLERANCE_S)) + 1
     t = np.arange(n_out) * step
@@ -549,6 +548,7 @@ def gauss_markov_kinematics(n_steps, T, alpha, sigma_beta, vbar=GM_MEAN_VELOCITY
     beta = sigma_beta * rng.standard_normal((n_steps - 1, 3))
     deviation = np.zeros((n_steps, 3))
     if n_steps > 1:
+        from scipy.signal import lfilter       # scipy.signal imports scipy.stats (~0.5 s)
         deviation[1:] = lfilter([math.sqrt(1.0 - alpha**2)], [1.0, -alpha], beta, axis=0)
     v = vbar + deviation
     # y[k] = y[k-1] + v[k] T, accumulated in the recursion's order.
