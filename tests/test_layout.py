@@ -20,8 +20,9 @@ REPO = Path(__file__).parents[1]
 # who may import whom (besides itself): the data flow's layers
 ALLOWED = {"physics": set(), "controller": {"physics"}, "plant": {"physics"},
            "cosim": {"physics", "controller", "plant"}}
-# optional or heavy third-party packages that may be imported inside a function
-LAZY_OK = {"distributed", "pythonfmu"}
+# optional or heavy third-party packages that may be imported inside a function (filterpy and
+# scipy: 0.5-0.7 s of start-up that a run without Kalman modes does not need, test_imports.py)
+LAZY_OK = {"distributed", "pythonfmu", "filterpy", "scipy"}
 
 
 def modules():
