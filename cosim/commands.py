@@ -9,6 +9,7 @@ from contextlib import closing
 from tqdm import tqdm
 
 from ..physics.checks import check_choice, check_count
+from .bench import run_benchmarks, table
 from .files import check_targets, output_folder
 from .fmu_info import describe
 from .report import RUN_FILES, loss_table, write_all
@@ -85,6 +86,5 @@ def fmu(_args):
 
 def bench(args):
     """``ris-cosim bench``: the benchmarks, as a table or JSON."""
-    from .bench import run_benchmarks, table       # its peers and timers: only when it runs
     results = run_benchmarks(repeat=check_count("--repeat", args.repeat, 1000), quick=args.quick)
     print(json.dumps(results, indent=2) if args.json else table(results))
