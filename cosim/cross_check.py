@@ -11,7 +11,7 @@ import json
 import math
 
 from ..controller.kalman import KalmanOptions
-from .estimates import difference, format_estimate, point_estimate
+from .estimates import difference, format_estimate, markdown_table, point_estimate
 from .scenarios import load_scenario
 from .sweep.study import resolve_point
 
@@ -44,8 +44,7 @@ def comparisons(results, window="whole"):
     pair of studies that computed the same point, every mode both ran."""
     rows = []
     for key, members in shared_points(results):
-        scenario, profile = json.loads(key)[:2]
-        config = json.loads(key)[3]
+        scenario, profile, _, config, _ = json.loads(key)
         label = (f"{scenario} ({profile}), sigma_n = {config['sigma_n']:g} m, "
                  f"t_d = {config['t_d'] * 1e3:g} ms, {config['duration']:g} s, "
                  f"{config['M']} x {config['N']}")
@@ -72,9 +71,8 @@ def cross_check_markdown(results, window="whole"):
     if not rows:
         return ""
     fmt = lambda v: f"{v:.3g}"                                           # noqa: E731
-    table = [f"| {label} | {a} | {b} | {mode} | {format_estimate(ea, fmt)} | "
-             f"{format_estimate(eb, fmt)} | {'-' if z is None else f'{z:+.2f}'} | "
-             f"{'yes' if ok else '**no**'} |"
+    table = [[label, a, b, mode, format_estimate(ea, fmt), format_estimate(eb, fmt),
+              "-" if z is None else f"{z:+.2f}", "yes" if ok else "**no**"]
              for label, a, b, mode, ea, eb, z, ok in rows]
     bad = sum(not r[-1] for r in rows)
     return "\n".join([
@@ -84,5 +82,5 @@ def cross_check_markdown(results, window="whole"):
         f"{Z_LIMIT:g} (noise-free one-realisation points: exactly, to {EXACT:g} dB). "
         f"{len(rows) - bad} of {len(rows)} comparisons agree"
         + (f"; {bad} do not (marked)." if bad else "."), "",
-        "| point | study | other study | mode | ours there | ours in the other | z | agree |",
-        "|---|---|---|---|---|---|---|---|", *table, ""])
+        markdown_table(["point", "study", "other study", "mode", "ours there",
+                        "ours in the other", "z", "agree"], table), ""])

@@ -21,6 +21,16 @@ class Estimate(NamedTuple):
     realizations: int
 
 
+def standard_error(values):
+    """Sample standard deviation over sqrt(n) of ``values`` (None for fewer than two)."""
+    return float(np.std(values, ddof=1) / math.sqrt(len(values))) if len(values) > 1 else None
+
+
+def sample_estimate(values):
+    """The :class:`Estimate` of the mean of ``values`` (realizations' losses, dB)."""
+    return Estimate(float(np.mean(values)), standard_error(values), len(values))
+
+
 def point_estimate(record, mode, window):
     """The :class:`Estimate` of one record's ``mode`` loss in ``window`` (None if absent)."""
     value = record["losses_db"].get(mode, {}).get(window)
@@ -28,8 +38,17 @@ def point_estimate(record, mode, window):
         return None
     per = [v for v in record.get("per_realization", {}).get(mode, {}).get(window, [])
            if v is not None]
-    se = float(np.std(per, ddof=1) / math.sqrt(len(per))) if len(per) > 1 else None
-    return Estimate(float(value), se, record["realizations"])
+    return Estimate(float(value), standard_error(per), record["realizations"])
+
+
+def paired_difference(record, mode, other, window):
+    """The :class:`Estimate` of ``mode`` - ``other`` at one point: both see the same
+    realizations, so the error is that of the paired per-realization differences."""
+    per = record.get("per_realization", {})
+    a, b = per.get(mode, {}).get(window), per.get(other, {}).get(window)
+    if a is None or b is None:
+        return None
+    return sample_estimate([u - v for u, v in zip(a, b) if u is not None and v is not None])
 
 
 def peak_estimate(record, mode, kind="fix_period"):
@@ -103,3 +122,10 @@ def format_estimate(e, fmt):
     if e.se is None:
         return fmt(e.value)
     return f"{fmt(e.value)} ± {e.se:.2g}"
+
+
+def markdown_table(header, rows):
+    """A Markdown table of ``header`` and ``rows`` (cells made strings)."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)

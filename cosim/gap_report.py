@@ -7,7 +7,7 @@ derived from the baseline study (the settled window, and the loss in amplitude d
 exactly twice the power dB), and says which set-up, if any, reproduces every scenario.
 """
 
-from .estimates import Estimate, format_estimate, point_estimate
+from .estimates import Estimate, format_estimate, markdown_table, point_estimate
 
 GAP_FIGURE = "factor-2 gap"
 # (scenario, window, modes) of the table's columns, and the paper's values
@@ -88,8 +88,6 @@ def gap_markdown(results):
     table = [paper] + [[label] + [format_estimate(cells.get((s, m)), lambda v: f"{v:.3g}")
                                   for s, _, modes in COLUMNS for m in modes]
                        + ["yes" if reproduces(cells) else "no"] for label, cells in rows]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in table]
     winners = [label for label, cells in rows if reproduces(cells)]
     verdict = (f"Set-ups that reproduce every scenario's naive loss within 15 %: "
                f"{'; '.join(winners)}." if winners else
@@ -111,7 +109,7 @@ def gap_markdown(results):
         "the scenarios' own noise, delay and realisations); columns: naive (and, for the cars, "
         "OPA and OPS as the paper's table orders them) in the window the paper reports: UE1 "
         "and UE4 the whole run, UE2 7-11 s. UE1 runs noise-free (one exact realisation); the "
-        "others give mean ± se.", "", *lines, "", verdict, "",
+        "others give mean ± se.", "", markdown_table(header, table), "", verdict, "",
         "Not tested by a study: the element spacing and the RIS size beyond 15 and 60 (the "
         "paper gives D = lambda/2 and M = N = 30, used here); the time step of the Gauss-Markov "
         "recursion (the paper gives the recursion with T = 1 ms, the step used); averaging the powers linearly before "

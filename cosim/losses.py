@@ -7,6 +7,8 @@ estimate reaches the RIS) and a scenario's own windows (in s).
 
 import numpy as np
 
+from .estimates import standard_error
+
 
 def settled_start(config):
     """First step of the ``settled`` window: ceil((2 T_M + t_d) / T)."""
@@ -95,6 +97,5 @@ def peak_losses(power_dbm, T, T_M):
 def _peak(values, T, offset):
     mean = values.mean(axis=0)
     j = int(np.argmax(mean))
-    R = values.shape[0]
-    se = float(np.std(values[:, j], ddof=1) / np.sqrt(R)) if R > 1 else None
-    return {"db": float(mean[j]), "t": float((j + offset) * T), "se": se}
+    return {"db": float(mean[j]), "t": float((j + offset) * T),
+            "se": standard_error(values[:, j])}

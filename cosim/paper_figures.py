@@ -4,13 +4,13 @@ and drone(a)/(b) (the flight's path, speed and acceleration). Each function runs
 draws its figure (:mod:`.plots`) and returns its Markdown section.
 """
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from ..plant.motion import integrate_motion
-from .estimates import Estimate, format_estimate
+from .estimates import format_estimate, markdown_table, sample_estimate
+from .losses import realization_losses
 from .plots import plot_drone_motion, plot_car_motion, plot_prediction
 from .run import simulate
 from .scenarios import load_scenario
@@ -20,12 +20,6 @@ PR_SIGMA = 0.1                  # m, Fig. Pr(b), (c)
 PR_T_D = 0.02                   # s
 PR_VALLEY = (0.6, 0.8)          # s, around the paper's t ~ 0.7 s
 KMH = 3.6
-
-
-def _mean_se(values):
-    values = np.asarray(values, float)
-    se = float(np.std(values, ddof=1) / math.sqrt(len(values))) if len(values) > 1 else None
-    return Estimate(float(np.mean(values)), se, len(values))
 
 
 def _fmt(v):
@@ -55,23 +49,22 @@ def prediction_section(out_dir, base, engine="reference", quick=False):
         at_07 = loss[:, int(np.argmin(np.abs(t - 0.7)))]
         shown = int(np.argmax(loss[0] * in_valley))
         rows += [["naive: deepest valley in 0.6-0.8 s", "about 24",
-                  format_estimate(_mean_se(deepest), _fmt),
+                  format_estimate(sample_estimate(deepest), _fmt),
                   f"{deepest[0]:.3g} (at t = {t[shown]:.3f} s)"],
                  ["naive: loss at t = 0.7 s", "about 24",
-                  format_estimate(_mean_se(at_07), _fmt), f"{at_07[0]:.3g}"]]
-    settled = noisy.windows.get("settled")
+                  format_estimate(sample_estimate(at_07), _fmt), f"{at_07[0]:.3g}"]]
+    per_realization = realization_losses(noisy.power_dbm, noisy.windows)
     for m in ("naive", "ops", "opa"):
-        for name, window in (("whole run", noisy.windows["whole"]),
-                             ("after two fixes and t_d (settled)", settled)):
-            if window is None:
+        for name, window in (("whole run", "whole"),
+                             ("after two fixes and t_d (settled)", "settled")):
+            if window not in per_realization[m]:
                 continue
-            per = np.mean((ideal - noisy.power_dbm[m])[:, window], axis=1)
-            paper = "close to ideal" if m != "naive" and window is settled else "-"
-            rows.append([f"{m}: mean loss, {name}", paper, format_estimate(_mean_se(per), _fmt),
-                         f"{per[0]:.3g}"])
-    table = ["| quantity (dB) | paper | ours, mean ± se over "
-             f"{noisy.power_dbm['ideal'].shape[0]} realisations | the realisation shown |",
-             "|---|---|---|---|"] + ["| " + " | ".join(r) + " |" for r in rows]
+            per = per_realization[m][window]
+            paper = "close to ideal" if m != "naive" and window == "settled" else "-"
+            rows.append([f"{m}: mean loss, {name}", paper,
+                         format_estimate(sample_estimate(per), _fmt), f"{per[0]:.3g}"])
+    table = markdown_table(["quantity (dB)", "paper", f"ours, mean ± se over {ideal.shape[0]} "
+                            "realisations", "the realisation shown"], rows)
     return "\n".join([
         "## Fig. Pr: prediction accuracy and received power (UE1)", "",
         f"UE1 under `paper-fit`, t_d = {PR_T_D * 1e3:g} ms, T_M = {noisy.scenario.config.T_M:g} s"
@@ -80,7 +73,7 @@ def prediction_section(out_dir, base, engine="reference", quick=False):
         f"the prediction for t + t_hat_d), without noise; (b) the same with sigma_n = {PR_SIGMA:g} "
         "m; (c) the received power and (d) the loss against the ideal, for the realisation shown "
         f"in (b) and, shaded, the mean ± one standard error over {ideal.shape[0]} realisations.",
-        "", f"![Fig. Pr]({path.relative_to(base).as_posix()})", "", *table, "",
+        "", f"![Fig. Pr]({path.relative_to(base).as_posix()})", "", table, "",
         "The paper's 24 dB is read from one realisation of its figure; ours is the loss of the "
         "naive scheme just before a fix arrives (the setting is then T_M + t_d old).", ""])
 
@@ -99,18 +92,18 @@ def car_section(out_dir, base):
     for name, (t, acc, speed) in motions.items():
         reached = np.nonzero(speed * KMH >= 100.0)[0]
         to_100 = f"{t[reached[0]]:.2f}" if len(reached) else f"not within {t[-1]:.0f} s"
-        rows.append(f"| {name} | {acc.max():.2f} | {to_100} | {speed[-1] * KMH:.1f} |")
+        rows.append([name, f"{acc.max():.2f}", to_100, f"{speed[-1] * KMH:.1f}"])
         reach.append(f"the {name.split('-')[-1]} car reaches 100 km/h at {t[reached[0]]:.1f} s"
                      if len(reached) else f"the {name.split('-')[-1]} car ends the "
-                     f"{t[-1] + t[1] - t[0]:.0f} s run at {speed[-1] * KMH:.1f} km/h")
+                     f"{len(t) * (t[1] - t[0]):.0f} s run at {speed[-1] * KMH:.1f} km/h")
     return "\n".join([
         "## Fig. golf(a): the cars' acceleration and speed (UE2)", "",
         "The paper shows the measured 0-100 km/h runs of a diesel and an electric car (Meyn "
         "2015), applied along -y from rest at [30, 150, -30] m; the measurements are not public, "
         "so the scenarios use the physical surrogate of docs/physics.md section 10. The "
         "surrogate's profiles:", "", f"![Fig. golf(a)]({path.relative_to(base).as_posix()})", "",
-        "| car | peak acceleration (m/s^2) | 0-100 km/h (s) | speed at the end (km/h) |",
-        "|---|---|---|---|", *rows, "",
+        markdown_table(["car", "peak acceleration (m/s^2)", "0-100 km/h (s)",
+                        "speed at the end (km/h)"], rows), "",
         "The paper's figure gives no numbers to compare beyond the 0-100 km/h test itself: "
         + ", and ".join(reach) + ".", ""])
 
@@ -119,9 +112,9 @@ def drone_section(out_dir, base):
     """drone(a)/(b): the synthetic flight's path, speed and acceleration."""
     sc = load_scenario("ue3")
     t, p = sc.true_positions()
-    speed = np.linalg.norm(np.gradient(p, sc.config.T, axis=0), axis=1)
-    acc = np.linalg.norm(np.gradient(np.gradient(p, sc.config.T, axis=0), sc.config.T, axis=0),
-                         axis=1)
+    v = np.gradient(p, sc.config.T, axis=0)
+    speed = np.linalg.norm(v, axis=1)
+    acc = np.linalg.norm(np.gradient(v, sc.config.T, axis=0), axis=1)
     path = Path(out_dir) / "fig-drone-ab.png"
     plot_drone_motion(t, p, speed, acc, path)
     return "\n".join([
@@ -130,8 +123,8 @@ def drone_section(out_dir, base):
         "not obtainable here, so UE3 is a synthetic aggressive figure-eight (docs/physics.md "
         "section 10) with the flight's extremes. Centre at x = 20 m, 10 m below the RIS:", "",
         f"![Fig. drone(a)/(b)]({path.relative_to(base).as_posix()})", "",
-        "| quantity | paper | ours |", "|---|---|---|",
-        f"| peak speed (m/s) | > 21 | {speed.max():.1f} |",
-        f"| peak acceleration (m/s^2) | > 52 | {acc.max():.1f} |",
-        f"| extent of the path, x / y / z (m) | - | "
-        + " / ".join(f"{np.ptp(p[:, i]):.1f}" for i in range(3)) + " |", ""])
+        markdown_table(["quantity", "paper", "ours"], [
+            ["peak speed (m/s)", "> 21", f"{speed.max():.1f}"],
+            ["peak acceleration (m/s^2)", "> 52", f"{acc.max():.1f}"],
+            ["extent of the path, x / y / z (m)", "-",
+             " / ".join(f"{np.ptp(p[:, i]):.1f}" for i in range(3))]]), ""])

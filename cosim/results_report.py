@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.datafiles import read_json, read_text
-from .estimates import (Estimate, crossover, extreme_estimate, format_estimate,
-                        independent_seeds, mean_estimate, peak_estimate, point_estimate)
+from .estimates import (crossover, extreme_estimate, format_estimate, independent_seeds,
+                        markdown_table, mean_estimate, paired_difference, peak_estimate,
+                        point_estimate)
 from .delay_analysis import run_analysis
 from .files import atomic_write
 from .cross_check import cross_check_markdown
@@ -83,13 +84,24 @@ def fmt(value):
 
 # --- the paper comparison ---------------------------------------------------------------------
 
+def study_profiles(study):
+    """The profiles a study compares: its ``profile`` axis, else its one profile (or "")."""
+    return study.axes.get("profile") or [study.parameters.get("profile", "")]
+
+
+def _by_profile(study, records):
+    """(profile, its records) for each of :func:`study_profiles`."""
+    for prof in study_profiles(study):
+        yield prof, [r for r in records if r["params"].get("profile", prof) == prof]
+
+
 def check_rows(study, records):
     """Evaluate the study's ``paper`` entries.
 
     Returns a list of dicts: ``label``, ``window``, ``columns`` (the profile values, or [""]),
     and ``rows``: [(mode, paper text, {column: our value})].
     """
-    profiles = study.axes.get("profile") or [study.parameters.get("profile", "")]
+    profiles = study_profiles(study)
     out = []
     for check in study.paper:
         window = check.get("window", study.plot.get("window", "whole"))
@@ -117,13 +129,11 @@ def crossing_lines(study, records):
     lines = []
     x, window = study.plot.get("x"), study.plot.get("window", "whole")
     log = study.plot.get("xscale") == "log"
-    profiles = study.axes.get("profile") or [study.parameters.get("profile", "")]
     for c in study.crossings:
         mode, other = c["mode"], c["other"]
         parts = []
-        for prof in profiles:
-            recs = sorted((r for r in records if r["params"].get("profile", prof) == prof
-                           and x in r["params"]), key=lambda r: r["params"][x])
+        for prof, mine in _by_profile(study, records):
+            recs = sorted((r for r in mine if x in r["params"]), key=lambda r: r["params"][x])
             pairs = [(r, point_estimate(r, mode, window), point_estimate(r, other, window))
                      for r in recs]
             pairs = [(r, a, b) for r, a, b in pairs if a is not None and b is not None]
@@ -170,8 +180,7 @@ def lowest_scheme_lines(study, records, modes=PAPER_MODES):
         return []
     xn, yn, window = study.plot["x"], study.plot["y"], study.plot.get("window", "whole")
     lines = []
-    for prof in study.axes.get("profile") or [study.parameters.get("profile", "")]:
-        recs = [r for r in records if r["params"].get("profile", prof) == prof]
+    for prof, recs in _by_profile(study, records):
         index = {(r["params"][xn], r["params"][yn]): r for r in recs}
         xs, ys = sorted({k[0] for k in index}), sorted({k[1] for k in index})
         rows = []
@@ -193,7 +202,7 @@ def lowest_scheme_lines(study, records, modes=PAPER_MODES):
         lines += [f"**Lowest of {', '.join(modes)}{f', {prof}' if prof else ''}** (`{window}` "
                   f"window; ~: the next one is within two standard errors, or equal up to "
                   f"rounding)", "",
-                  _md_table([""] + [f"{xn} = {_value_text(x)}" for x in xs], rows), ""]
+                  markdown_table([""] + [f"{xn} = {_value_text(x)}" for x in xs], rows), ""]
     return lines
 
 
@@ -205,8 +214,7 @@ def margin_lines(study, records, reference="ops"):
     window = study.plot.get("window", "whole")
     axes = [a for a in study.axes if a != "profile"]
     rows = []
-    for prof in study.axes.get("profile") or [study.parameters.get("profile", "")]:
-        recs = [r for r in records if r["params"].get("profile", prof) == prof]
+    for prof, recs in _by_profile(study, records):
         for mode in (m for m in study.modes if m != reference):
             diffs = [(paired_difference(r, mode, reference, window), r) for r in recs]
             diffs = [(d, r) for d, r in diffs if d is not None]
@@ -220,20 +228,7 @@ def margin_lines(study, records, reference="ops"):
                          format_estimate(lo, fmt), where[1]])
     return [f"**Loss minus {reference}'s** (`{window}` window, dB; paired over the same "
             "realisations)", "",
-            _md_table(["profile", "mode", "largest", "at", "smallest", "at"], rows), ""]
-
-
-def paired_difference(record, mode, other, window):
-    """The :class:`~ris_predictive_control.cosim.estimates.Estimate` of ``mode`` - ``other``
-    at one point: both see the same realizations, so the error is that of the paired
-    per-realization differences."""
-    per = record.get("per_realization", {})
-    a, b = per.get(mode, {}).get(window), per.get(other, {}).get(window)
-    if a is None or b is None:
-        return None
-    d = [u - v for u, v in zip(a, b) if u is not None and v is not None]
-    se = float(np.std(d, ddof=1) / np.sqrt(len(d))) if len(d) > 1 else None
-    return Estimate(float(np.mean(d)), se, len(d))
+            markdown_table(["profile", "mode", "largest", "at", "smallest", "at"], rows), ""]
 
 
 def goal_rows(records, tolerance=0.05, candidate="adaptive", window="whole",
@@ -264,12 +259,6 @@ def _cell(record, mode, window):
     return format_estimate(point_estimate(record, mode, window), fmt)
 
 
-def _md_table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
 def study_markdown(study, records, figure_path, base):
     """The Markdown section of one study."""
     lines = [f"## {study.figure or study.name}: {study.name}", "", study.description, ""]
@@ -288,7 +277,7 @@ def study_markdown(study, records, figure_path, base):
             name = mode if mode in PAPER_MODES else f"{mode} (reference)"
             rows.append([name, paper or "-"] + [format_estimate(ours[p], fmt)
                                                 for p in c["columns"]])
-        lines += [_md_table(header, rows), ""]
+        lines += [markdown_table(header, rows), ""]
     lines += crossing_lines(study, records)
     lines += lowest_scheme_lines(study, records) + margin_lines(study, records)
     if study.notes:
@@ -346,12 +335,12 @@ def goal_markdown(rows, ue1_rows, tolerance=0.05):
         n_sig = sum(r["ok"] or (r["se"] is not None and r["margin"] <= tolerance + 2 * r["se"])
                     for r in rows)
         lines += [f"Within {tolerance} dB + 2 se at {n_sig} of {len(rows)} points.", ""]
-        lines += [_md_table(["scenario", "profile", "sigma_n (m)", "realisations",
+        lines += [markdown_table(["scenario", "profile", "sigma_n (m)", "realisations",
                              "best of others (dB)", "imm", "adaptive", "margin", "se", "within"],
                             table), ""]
     if ue1_rows:
         lines += ["UE1 (`paper-fit`, whole window):", ""]
-        lines += [_md_table(["sigma_n (m)", "realisations", "ops", "kf-cv", "kf-ca", "imm",
+        lines += [markdown_table(["sigma_n (m)", "realisations", "ops", "kf-cv", "kf-ca", "imm",
                              "adaptive", "target"],
                             [[r["params"]["sigma_n"], r["realizations"],
                               *[_cell(r, m, "whole") for m in
@@ -381,7 +370,7 @@ def profile_lines():
                          f"{sc.config.duration:g} s",
                          "(as printed)" if prof == "as-printed" else ", ".join(changes) or
                          "nothing"])
-    return _md_table(["scenario", "profile", "power", "reflection", "duration",
+    return markdown_table(["scenario", "profile", "power", "reflection", "duration",
                       "changes against as-printed"], rows)
 
 

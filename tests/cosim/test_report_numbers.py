@@ -9,10 +9,11 @@ import pytest
 
 from ris_predictive_control.cosim import gap_report
 from ris_predictive_control.cosim.estimates import (Estimate, crossover, format_estimate,
-                                                    mean_estimate, point_estimate)
+                                                    mean_estimate, paired_difference,
+                                                    point_estimate)
 from ris_predictive_control.cosim.losses import loss_series, peak_losses
 from ris_predictive_control.cosim.results_report import (crossing_lines, lowest_scheme_lines,
-                                                         paired_difference, reduce_losses)
+                                                         reduce_losses)
 
 
 def record(per, seed=1, params=None, scenario="ue1", series=None):
