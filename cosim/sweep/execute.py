@@ -78,8 +78,7 @@ def run_point(study_data, params, engine="reference"):
                                       "se": finite_or_none(peak["se"])}
                                for kind, peak in kinds.items()}
                            for m, kinds in peak_losses(result.power_dbm, scenario.config.T,
-                                                       scenario.config.T_M).items()
-                           if m in study.modes}
+                                                       scenario.config.T_M).items()}
     return record
 
 
