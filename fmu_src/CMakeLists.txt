@@ -1,18 +1,20 @@
-# Builds the controller FMUs RISController_fmi2.fmu and RISController_fmi3.fmu (modelIdentifier
-# RISController) and installs them to controller/fmu. Standalone development build:
+# Builds the FMUs of fmu_src, each model folder for FMI 2 and FMI 3 co-simulation
+# (<Model>_fmi2.fmu, <Model>_fmi3.fmu): the controller RISController (installed to
+# controller/fmu) and the plant models (installed to plant/fmu). A model folder holds its
+# sources, FMI2.xml / FMI3.xml / buildDescription.xml templates and fmu.cmake, which lists
+# what goes into its FMUs (see add_model_fmus below). Standalone development build:
 #   cmake -S <repo> -B /tmp/fmubuild -G Ninja && cmake --build /tmp/fmubuild
 # puts the FMUs into /tmp/fmubuild/fmu_src.
 cmake_minimum_required(VERSION 3.18)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
-    project(RISController C)
+    project(RISFMUs C)
 endif()
 # the cell loops need -O3 to vectorise (GCC's -O2 cost model leaves them scalar: ~3x slower)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-set(MODEL_NAME RISController)
 set(REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
 set(RIS_LUT_FILE "${REPO_ROOT}/controller/data/lut_default.csv" CACHE FILEPATH
     "LUT shipped as resources/lut.csv in the FMUs")
@@ -29,9 +31,7 @@ if(NOT EXISTS "${RIS_LUT_FILE}")
                         "or set RIS_LUT_FILE")
 endif()
 
-# one source of truth: the token in config.h, the version in pyproject.toml
-file(STRINGS "${MODEL_NAME}/config.h" token_line REGEX "#define INSTANTIATION_TOKEN")
-string(REGEX MATCH "{[-0-9a-f]+}" INSTANTIATION_TOKEN "${token_line}")
+# one source of truth for the version: pyproject.toml
 if(DEFINED SKBUILD_PROJECT_VERSION)
     set(PROJECT_VERSION "${SKBUILD_PROJECT_VERSION}")
 elseif(EXISTS "${REPO_ROOT}/pyproject.toml")
@@ -66,80 +66,12 @@ endif()
 
 set(include_dir "${CMAKE_CURRENT_SOURCE_DIR}/include")
 set(common_dir "${CMAKE_CURRENT_SOURCE_DIR}/common")
-set(model_dir "${CMAKE_CURRENT_SOURCE_DIR}/${MODEL_NAME}")
-set(model_sources
-    ${model_dir}/model.c ${model_dir}/variables.c ${model_dir}/modeldata.c
-    ${model_dir}/geometry.c ${model_dir}/fixes.c ${model_dir}/observer.c
-    ${model_dir}/kalman_filter.c ${model_dir}/imm.c ${model_dir}/adaptive.c ${model_dir}/kalman.c
-    ${model_dir}/predictor.c ${model_dir}/beamformer.c ${model_dir}/lut.c
-    ${common_dir}/cosimulation.c)
-set(model_headers
-    ${model_dir}/config.h ${model_dir}/constants.h ${model_dir}/variables.h
-    ${model_dir}/geometry.h ${model_dir}/fixes.h ${model_dir}/observer.h
-    ${model_dir}/kalman_filter.h ${model_dir}/imm.h ${model_dir}/adaptive.h ${model_dir}/kalman.h
-    ${model_dir}/predictor.h
-    ${model_dir}/beamformer.h ${model_dir}/lut.h ${model_dir}/phase.h ${common_dir}/model.h
-    ${common_dir}/cosimulation.h)
+set(common_sources ${common_dir}/cosimulation.c ${common_dir}/float64.c)
+set(common_headers ${common_dir}/model.h ${common_dir}/cosimulation.h ${common_dir}/float64.h)
 set(fmi2_headers ${include_dir}/fmi2Functions.h ${include_dir}/fmi2FunctionTypes.h
     ${include_dir}/fmi2TypesPlatform.h)
 set(fmi3_headers ${include_dir}/fmi3Functions.h ${include_dir}/fmi3FunctionTypes.h
     ${include_dir}/fmi3PlatformTypes.h)
-
-# FMI 2 has one scalar variable per cell voltage: generate V[1,1] .. V[M,N] (M = FMI2_M and
-# N = FMI2_N of config.h), the variables after the scalars of FMI2.xml; every output (those of
-# FMI2.xml and the V) depends on every input. Indices are counted from the template.
-file(STRINGS "${MODEL_NAME}/config.h" fmi2_size REGEX "#define FMI2_[MN] ")
-string(REGEX MATCH "FMI2_M ([0-9]+)" _ "${fmi2_size}")
-set(FMI2_M ${CMAKE_MATCH_1})
-string(REGEX MATCH "FMI2_N ([0-9]+)" _ "${fmi2_size}")
-set(FMI2_N ${CMAKE_MATCH_1})
-if(NOT FMI2_M OR NOT FMI2_N)
-    message(FATAL_ERROR "FMI2_M / FMI2_N not found in ${MODEL_NAME}/config.h")
-endif()
-file(STRINGS "${MODEL_NAME}/FMI2.xml" fmi2_scalars REGEX "<ScalarVariable ")
-set(index 0)
-set(fmi2_inputs "")
-set(fmi2_outputs "")
-foreach(line IN LISTS fmi2_scalars)
-    math(EXPR index "${index} + 1")
-    if(line MATCHES "causality=\"input\"")
-        list(APPEND fmi2_inputs ${index})
-    elseif(line MATCHES "causality=\"output\"")
-        list(APPEND fmi2_outputs ${index})
-    endif()
-endforeach()
-math(EXPR first_v "${index} + 1")
-math(EXPR last_index "${index} + ${FMI2_M} * ${FMI2_N}")
-foreach(v RANGE ${first_v} ${last_index})
-    list(APPEND fmi2_outputs ${v})
-endforeach()
-list(JOIN fmi2_inputs " " fmi2_dependencies)
-set(V_VARIABLES "")
-set(OUTPUT_UNKNOWNS "")
-set(INITIAL_UNKNOWNS "")
-foreach(m RANGE 1 ${FMI2_M})
-    foreach(n RANGE 1 ${FMI2_N})
-        math(EXPR vr "100 + (${m} - 1) * ${FMI2_N} + ${n} - 1")
-        string(APPEND V_VARIABLES
-            "    <ScalarVariable name=\"V[${m},${n}]\" valueReference=\"${vr}\" "
-            "description=\"Varactor voltage of cell (m, n) = (${m}, ${n})\" causality=\"output\" "
-            "variability=\"discrete\" initial=\"calculated\"><Real unit=\"V\"/></ScalarVariable>\n")
-    endforeach()
-endforeach()
-foreach(index IN LISTS fmi2_outputs)
-    string(APPEND OUTPUT_UNKNOWNS
-        "      <Unknown index=\"${index}\" dependencies=\"${fmi2_dependencies}\"/>\n")
-    string(APPEND INITIAL_UNKNOWNS "      <Unknown index=\"${index}\"/>\n")
-endforeach()
-
-# the shared test vectors ship as the FMUs' reference output (tests/vectors/README.txt)
-set(vectors_dir "${REPO_ROOT}/tests/vectors")
-set(extra_dir "extra/io.github.ris-predictive-control/vectors")
-file(GLOB vector_files CONFIGURE_DEPENDS "${vectors_dir}/*.csv")
-if(NOT vector_files)
-    message(FATAL_ERROR "no test vectors in ${vectors_dir}: run tests/vectors/generate.py")
-endif()
-list(APPEND vector_files "${vectors_dir}/README.txt")
 
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     # no FMA contraction: bit-identical to the Python reference; the last two let sqrt and
@@ -150,72 +82,202 @@ elseif(MSVC)
     set(ris_compile_options /W4 /WX /fp:precise)
 endif()
 
-set(fmu_files "")
-foreach(version 2 3)
-    set(target ${MODEL_NAME}_fmi${version})
-    set(stage "${CMAKE_CURRENT_BINARY_DIR}/fmi${version}")
-    set(platform ${fmi${version}_platform})
-    set(sources ${model_sources} ${common_dir}/fmi${version}Functions.c)
-    set(headers ${model_headers} ${fmi${version}_headers})
-
-    add_library(${target} SHARED ${sources})
-    target_include_directories(${target} PRIVATE ${include_dir} ${common_dir} ${model_dir})
-    target_compile_options(${target} PRIVATE ${ris_compile_options})
-    if(UNIX)
-        target_link_libraries(${target} PRIVATE m)
+# FMI 2 has one scalar variable per element, so a model's cell array (the controller's output
+# V, the channel's input V) is generated: V[1,1] .. V[M,N] (M = FMI2_M and N = FMI2_N of the
+# model's config.h) after the scalars of FMI2.xml, value references MODEL_CELL_VR + m N + n.
+# Every output (those of FMI2.xml and a V output) depends on every input. Sets V_VARIABLES,
+# OUTPUT_UNKNOWNS and INITIAL_UNKNOWNS for the FMI2.xml template (indices counted from it).
+function(fmi2_variables model_dir causality first_vr)
+    file(STRINGS "${model_dir}/config.h" fmi2_size REGEX "#define FMI2_[MN] ")
+    string(REGEX MATCH "FMI2_M ([0-9]+)" _ "${fmi2_size}")
+    set(FMI2_M ${CMAKE_MATCH_1})
+    string(REGEX MATCH "FMI2_N ([0-9]+)" _ "${fmi2_size}")
+    set(FMI2_N ${CMAKE_MATCH_1})
+    file(STRINGS "${model_dir}/FMI2.xml" fmi2_scalars REGEX "<ScalarVariable ")
+    set(index 0)
+    set(inputs "")
+    set(outputs "")
+    foreach(line IN LISTS fmi2_scalars)
+        math(EXPR index "${index} + 1")
+        if(line MATCHES "causality=\"input\"")
+            list(APPEND inputs ${index})
+        elseif(line MATCHES "causality=\"output\"")
+            list(APPEND outputs ${index})
+        endif()
+    endforeach()
+    set(V_VARIABLES "")
+    if(causality)
+        if(NOT FMI2_M OR NOT FMI2_N)
+            message(FATAL_ERROR "FMI2_M / FMI2_N not found in ${model_dir}/config.h")
+        endif()
+        if(causality STREQUAL "output")
+            set(attributes "causality=\"output\" variability=\"discrete\" initial=\"calculated\"")
+            set(element "<Real unit=\"V\"/>")
+        else()
+            set(attributes "causality=\"input\" variability=\"discrete\"")
+            set(element "<Real unit=\"V\" start=\"0\"/>")
+        endif()
+        foreach(m RANGE 1 ${FMI2_M})
+            foreach(n RANGE 1 ${FMI2_N})
+                math(EXPR index "${index} + 1")
+                math(EXPR vr "${first_vr} + (${m} - 1) * ${FMI2_N} + ${n} - 1")
+                list(APPEND ${causality}s ${index})
+                string(APPEND V_VARIABLES
+                    "    <ScalarVariable name=\"V[${m},${n}]\" valueReference=\"${vr}\" "
+                    "description=\"Varactor voltage of cell (m, n) = (${m}, ${n})\" "
+                    "${attributes}>${element}</ScalarVariable>\n")
+            endforeach()
+        endforeach()
     endif()
-    set_target_properties(${target} PROPERTIES
-        OUTPUT_NAME ${MODEL_NAME}
-        PREFIX ""
-        C_STANDARD 99
-        C_STANDARD_REQUIRED ON
-        C_EXTENSIONS OFF
-        C_VISIBILITY_PRESET hidden
-        LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/${platform}"
-        RUNTIME_OUTPUT_DIRECTORY "${stage}/binaries/${platform}")
-    foreach(config Debug Release RelWithDebInfo MinSizeRel)
-        string(TOUPPER ${config} config)
+    list(JOIN inputs " " dependencies)
+    set(OUTPUT_UNKNOWNS "")
+    set(INITIAL_UNKNOWNS "")
+    foreach(index IN LISTS outputs)
+        string(APPEND OUTPUT_UNKNOWNS
+            "      <Unknown index=\"${index}\" dependencies=\"${dependencies}\"/>\n")
+        string(APPEND INITIAL_UNKNOWNS "      <Unknown index=\"${index}\"/>\n")
+    endforeach()
+    set(FMI2_M ${FMI2_M} PARENT_SCOPE)
+    set(FMI2_N ${FMI2_N} PARENT_SCOPE)
+    set(V_VARIABLES "${V_VARIABLES}" PARENT_SCOPE)
+    set(OUTPUT_UNKNOWNS "${OUTPUT_UNKNOWNS}" PARENT_SCOPE)
+    set(INITIAL_UNKNOWNS "${INITIAL_UNKNOWNS}" PARENT_SCOPE)
+endfunction()
+
+# The FMI 2 and FMI 3 FMUs of the model folder MODEL_NAME. Its fmu.cmake sets:
+#   MODEL_SOURCES, MODEL_HEADERS  sources and headers, paths relative to fmu_src (a model may
+#                                 use another model's files: the FMU's sources/ is flat)
+#   MODEL_RESOURCES               "file=name" pairs copied to resources/name
+#   MODEL_EXTRA_DIR, MODEL_EXTRA_FILES  files shipped under extra/ (optional)
+#   MODEL_CELL_CAUSALITY, MODEL_CELL_VR  the cell array V of FMI 2: output, input or empty
+#   MODEL_INSTALL_DIR             where pip install puts the FMUs, relative to site-packages
+function(add_model_fmus MODEL_NAME)
+    set(model_dir "${CMAKE_CURRENT_SOURCE_DIR}/${MODEL_NAME}")
+    set(MODEL_EXTRA_DIR "")
+    set(MODEL_EXTRA_FILES "")
+    set(MODEL_RESOURCES "")
+    set(MODEL_CELL_CAUSALITY "")
+    set(MODEL_CELL_VR 0)
+    include("${model_dir}/fmu.cmake")
+
+    file(STRINGS "${model_dir}/config.h" token_line REGEX "#define INSTANTIATION_TOKEN")
+    string(REGEX MATCH "{[-0-9a-f]+}" INSTANTIATION_TOKEN "${token_line}")
+    if(NOT INSTANTIATION_TOKEN)
+        message(FATAL_ERROR "INSTANTIATION_TOKEN not found in ${model_dir}/config.h")
+    endif()
+    fmi2_variables("${model_dir}" "${MODEL_CELL_CAUSALITY}" ${MODEL_CELL_VR})
+
+    set(model_sources "")
+    set(model_headers "")
+    set(include_dirs ${include_dir} ${common_dir} ${model_dir})
+    foreach(file IN LISTS MODEL_SOURCES MODEL_HEADERS)
+        get_filename_component(dir "${CMAKE_CURRENT_SOURCE_DIR}/${file}" DIRECTORY)
+        list(APPEND include_dirs ${dir})
+    endforeach()
+    list(REMOVE_DUPLICATES include_dirs)
+    foreach(file IN LISTS MODEL_SOURCES)
+        list(APPEND model_sources "${CMAKE_CURRENT_SOURCE_DIR}/${file}")
+    endforeach()
+    foreach(file IN LISTS MODEL_HEADERS)
+        list(APPEND model_headers "${CMAKE_CURRENT_SOURCE_DIR}/${file}")
+    endforeach()
+    list(APPEND model_sources ${common_sources})
+    list(APPEND model_headers ${common_headers})
+    set(resource_commands "")
+    set(resource_files "")
+    foreach(pair IN LISTS MODEL_RESOURCES)
+        string(REPLACE "=" ";" pair "${pair}")
+        list(GET pair 0 source)
+        list(GET pair 1 name)
+        list(APPEND resource_commands COMMAND ${CMAKE_COMMAND} -E copy "${source}"
+             "resources/${name}")
+        list(APPEND resource_files "${source}")
+    endforeach()
+    set(extra_commands "")
+    if(MODEL_EXTRA_FILES)
+        set(extra_commands COMMAND ${CMAKE_COMMAND} -E make_directory "${MODEL_EXTRA_DIR}"
+            COMMAND ${CMAKE_COMMAND} -E copy ${MODEL_EXTRA_FILES} "${MODEL_EXTRA_DIR}")
+    endif()
+
+    set(fmu_files "")
+    foreach(version 2 3)
+        set(target ${MODEL_NAME}_fmi${version})
+        set(stage "${CMAKE_CURRENT_BINARY_DIR}/${MODEL_NAME}/fmi${version}")
+        set(platform ${fmi${version}_platform})
+        set(sources ${model_sources} ${common_dir}/fmi${version}Functions.c)
+        set(headers ${model_headers} ${fmi${version}_headers})
+
+        add_library(${target} SHARED ${sources})
+        target_include_directories(${target} PRIVATE ${include_dirs})
+        target_compile_options(${target} PRIVATE ${ris_compile_options})
+        if(UNIX)
+            target_link_libraries(${target} PRIVATE m)
+        endif()
         set_target_properties(${target} PROPERTIES
-            LIBRARY_OUTPUT_DIRECTORY_${config} "${stage}/binaries/${platform}"
-            RUNTIME_OUTPUT_DIRECTORY_${config} "${stage}/binaries/${platform}")
+            OUTPUT_NAME ${MODEL_NAME}
+            PREFIX ""
+            C_STANDARD 99
+            C_STANDARD_REQUIRED ON
+            C_EXTENSIONS OFF
+            C_VISIBILITY_PRESET hidden
+            LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/${platform}"
+            RUNTIME_OUTPUT_DIRECTORY "${stage}/binaries/${platform}")
+        foreach(config Debug Release RelWithDebInfo MinSizeRel)
+            string(TOUPPER ${config} config)
+            set_target_properties(${target} PROPERTIES
+                LIBRARY_OUTPUT_DIRECTORY_${config} "${stage}/binaries/${platform}"
+                RUNTIME_OUTPUT_DIRECTORY_${config} "${stage}/binaries/${platform}")
+        endforeach()
+
+        set(SOURCE_FILES "")
+        set(BUILD_SOURCE_FILES "")
+        foreach(file ${sources})
+            get_filename_component(name ${file} NAME)
+            string(APPEND SOURCE_FILES "      <File name=\"${name}\"/>\n")
+            string(APPEND BUILD_SOURCE_FILES "      <SourceFile name=\"${name}\"/>\n")
+        endforeach()
+        configure_file(${model_dir}/FMI${version}.xml "${stage}/modelDescription.xml" @ONLY)
+        set(contents modelDescription.xml binaries resources sources)
+        set(generated "")
+        if(version EQUAL 3)
+            set(generated
+                "${CMAKE_CURRENT_BINARY_DIR}/generated/${MODEL_NAME}/fmi3/buildDescription.xml")
+            configure_file(${model_dir}/buildDescription.xml "${generated}" @ONLY)
+        endif()
+        if(MODEL_EXTRA_FILES)
+            list(APPEND contents extra)
+        endif()
+
+        set(fmu "${CMAKE_CURRENT_BINARY_DIR}/${MODEL_NAME}_fmi${version}.fmu")
+        add_custom_command(OUTPUT "${fmu}"
+            COMMAND ${CMAKE_COMMAND} -E rm -rf "${stage}/sources" "${stage}/resources"
+                    "${stage}/extra"
+            COMMAND ${CMAKE_COMMAND} -E make_directory "${stage}/sources" "${stage}/resources"
+            ${extra_commands}
+            COMMAND ${CMAKE_COMMAND} -E copy ${sources} ${headers} ${generated} "${stage}/sources"
+            ${resource_commands}
+            COMMAND ${CMAKE_COMMAND} -E rm -f "${fmu}"
+            COMMAND ${CMAKE_COMMAND} -E tar cf "${fmu}" --format=zip ${contents}
+            WORKING_DIRECTORY "${stage}"
+            DEPENDS ${target} ${sources} ${headers} ${generated} ${resource_files}
+                    ${MODEL_EXTRA_FILES} "${stage}/modelDescription.xml"
+            COMMENT "Packaging ${MODEL_NAME}_fmi${version}.fmu"
+            VERBATIM)
+        list(APPEND fmu_files "${fmu}")
     endforeach()
 
-    set(SOURCE_FILES "")
-    set(BUILD_SOURCE_FILES "")
-    foreach(file ${sources})
-        get_filename_component(name ${file} NAME)
-        string(APPEND SOURCE_FILES "      <File name=\"${name}\"/>\n")
-        string(APPEND BUILD_SOURCE_FILES "      <SourceFile name=\"${name}\"/>\n")
-    endforeach()
-    configure_file(${model_dir}/FMI${version}.xml "${stage}/modelDescription.xml" @ONLY)
-    set(contents modelDescription.xml binaries resources sources extra)
-    set(generated "")
-    if(version EQUAL 3)
-        set(generated "${CMAKE_CURRENT_BINARY_DIR}/generated/fmi3/buildDescription.xml")
-        configure_file(${model_dir}/buildDescription.xml "${generated}" @ONLY)
+    add_custom_target(${MODEL_NAME}_fmus ALL DEPENDS ${fmu_files})
+    install(FILES ${fmu_files} DESTINATION ${MODEL_INSTALL_DIR})
+endfunction()
+
+# the controller first; then each plant model whose folder is there
+foreach(model RISController UETrajectory Localizer RISChannel)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${model}/fmu.cmake")
+        add_model_fmus(${model})
     endif()
-
-    set(fmu "${CMAKE_CURRENT_BINARY_DIR}/${MODEL_NAME}_fmi${version}.fmu")
-    add_custom_command(OUTPUT "${fmu}"
-        COMMAND ${CMAKE_COMMAND} -E rm -rf "${stage}/sources" "${stage}/resources" "${stage}/extra"
-        COMMAND ${CMAKE_COMMAND} -E make_directory "${stage}/sources" "${stage}/resources"
-                "${stage}/${extra_dir}"
-        COMMAND ${CMAKE_COMMAND} -E copy ${vector_files} "${stage}/${extra_dir}"
-        COMMAND ${CMAKE_COMMAND} -E copy ${sources} ${headers} ${generated} "${stage}/sources"
-        COMMAND ${CMAKE_COMMAND} -E copy "${RIS_LUT_FILE}" "${stage}/resources/lut.csv"
-        COMMAND ${CMAKE_COMMAND} -E rm -f "${fmu}"
-        COMMAND ${CMAKE_COMMAND} -E tar cf "${fmu}" --format=zip ${contents}
-        WORKING_DIRECTORY "${stage}"
-        DEPENDS ${target} ${sources} ${headers} ${generated} "${RIS_LUT_FILE}" ${vector_files}
-                "${stage}/modelDescription.xml"
-        COMMENT "Packaging ${MODEL_NAME}_fmi${version}.fmu"
-        VERBATIM)
-    list(APPEND fmu_files "${fmu}")
 endforeach()
 
-add_custom_target(${MODEL_NAME}_fmus ALL DEPENDS ${fmu_files})
-install(FILES ${fmu_files} DESTINATION ris_predictive_control/controller/fmu)
-
+set(model_dir "${CMAKE_CURRENT_SOURCE_DIR}/RISController")
 if(RIS_FMU_BUILD_TESTS AND UNIX)
     add_executable(fmu_harness tests/harness.c tests/badinputs.c tests/vectors.c)
     target_include_directories(fmu_harness PRIVATE ${include_dir} ${model_dir})

@@ -3,7 +3,7 @@
 
 #include "constants.h"
 #include "cosimulation.h"
-#include "variables.h"
+#include "float64.h"
 
 static const ValueReference float64Arrays[] = {
     vr_t_d_hat, vr_T_M, vr_f, vr_y_time, vr_T_A, vr_r_tx, vr_ris_normal, vr_ris_axis_m,
@@ -12,7 +12,7 @@ static const ValueReference float64Arrays[] = {
     vr_imm_stay, vr_forget, vr_anchor, vr_anchor_cv, vr_cv_ladder, vr_ca_ladder, vr_V
 };
 
-static bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
+bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
     ModelData *d = &comp->modelData;
     switch (vr) {
 #define VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
@@ -72,158 +72,20 @@ static bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variabl
     }
 }
 
-/* FMI 2 element vr: the array holding it and the element's offset in that array. The arrays'
-   value references ascend and do not overlap, so only the last base <= vr can hold vr. */
-static bool findElement(ModelInstance *comp, ValueReference vr, Float64Variable *var,
-                        size_t *offset) {
-    size_t i = sizeof(float64Arrays) / sizeof(float64Arrays[0]);
-    while (i > 0 && float64Arrays[i - 1] > vr) {
-        i--;
-    }
-    if (i == 0 || !lookupFloat64(comp, float64Arrays[i - 1], var)
-        || vr - float64Arrays[i - 1] >= var->length) {
-        return false;
-    }
-    *offset = vr - float64Arrays[i - 1];
-    return true;
+const ValueReference *float64References(size_t *count) {
+    *count = sizeof(float64Arrays) / sizeof(float64Arrays[0]);
+    return float64Arrays;
 }
 
-/* FMI 3: vr names a whole variable; FMI 2: vr names one element of an array. */
-bool findFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
-    size_t offset;
-    if (comp->fmiVersion == FMIVersion3) {
-        return lookupFloat64(comp, vr, var);
-    }
-    if (!findElement(comp, vr, var, &offset)) {
-        return false;
-    }
-    if (var->data) {
-        var->data += offset;
-    }
-    var->length = 1;
-    return true;
-}
-
-static bool enoughValues(ModelInstance *comp, const Float64Variable *var, size_t nValues,
-                         size_t index) {
-    if (index + var->length > nValues) {
-        logError(comp, "Variable %s needs %zu values but only %zu are left (nValues = %zu).",
-                 var->name, var->length, nValues - index, nValues);
-    }
-    return index + var->length <= nValues;
-}
-
-static bool inRange(ModelInstance *comp, const Float64Variable *var, ValueReference vr,
-                    double value) {
-    static const char *const expected[] = {"finite", "finite and >= 0", "finite and > 0",
-                                           "in [0, 1]", "in (0, 1)"};
-    bool ok = isfinite(value);
-
-    if (var->range == RangeNonNegative) {
-        ok = ok && value >= 0.0;
-    } else if (var->range == RangePositive) {
-        ok = ok && value > 0.0;
-    } else if (var->range == RangeUnit) {
-        ok = ok && value >= 0.0 && value <= 1.0;
-    } else if (var->range == RangeOpenUnit) {
-        ok = ok && value > 0.0 && value < 1.0;
-    }
-    if (!ok) {
-        logError(comp, "Variable %s (value reference %u) must be %s, got %g.", var->name, vr,
-                 expected[var->range], value);
-    }
-    return ok;
-}
-
-Status getFloat64(ModelInstance *comp, ValueReference vr, double values[], size_t nValues,
-                  size_t *index) {
-    Float64Variable var;
-    Status status = OK;
-
-    if (!findFloat64(comp, vr, &var)) {
-        logError(comp, "Get Float64: unknown value reference %u.", vr);
-        return Error;
-    }
-    if (var.kind == KindOutput) {
-        status = evaluate(comp);
-        if (status > Warning) {
-            return status;
-        }
-        findFloat64(comp, vr, &var);
-    }
-    if (!enoughValues(comp, &var, nValues, *index)) {
-        return Error;
-    }
-    memcpy(values + *index, var.data, var.length * sizeof(double));
-    *index += var.length;
-    return status;
-}
-
-/* FMI 2 getReal: value references that follow each other inside one array (V[1,1] ..
-   V[30,30] as a master asks for them) are copied in one go instead of one look-up each. */
-Status getFloat64Elements(ModelInstance *comp, const ValueReference vr[], size_t nvr,
-                          double values[]) {
-    Status status = OK;
-
-    for (size_t i = 0, run; i < nvr; i += run) {
-        Float64Variable var;
-        size_t offset;
-        if (!findElement(comp, vr[i], &var, &offset)) {
-            logError(comp, "Get Float64: unknown value reference %u.", vr[i]);
-            return Error;
-        }
-        if (var.kind == KindOutput) {
-            Status s = evaluate(comp);
-            if (s > Warning) {
-                return s;
-            }
-            status = s > status ? s : status;
-            findElement(comp, vr[i], &var, &offset);   /* evaluating may allocate the arrays */
-        }
-        for (run = 1; i + run < nvr && vr[i + run] - vr[i] == run && offset + run < var.length;
-             run++) {
-        }
-        memcpy(values + i, var.data + offset, run * sizeof(double));
-    }
-    return status;
-}
-
-/* Parameters must be in range (else Error, nothing set); inputs take any value: a non-finite
-   fix is rejected when the outputs are evaluated (docs/reliability.md). */
-Status setFloat64(ModelInstance *comp, ValueReference vr, const double values[], size_t nValues,
-                  size_t *index) {
-    Float64Variable var;
-
-    if (!findFloat64(comp, vr, &var)) {
-        logError(comp, "Set Float64: unknown value reference %u.", vr);
-        return Error;
-    }
-    if (!allowedToSet(comp, var.kind, var.name) || !enoughValues(comp, &var, nValues, *index)) {
-        return Error;
-    }
-    for (size_t i = 0; i < var.length && var.kind != KindInput; i++) {
-        if (!inRange(comp, &var, vr, values[*index + i])) {
-            return Error;
-        }
-    }
-    memcpy(var.data, values + *index, var.length * sizeof(double));
-    *index += var.length;
-    if (var.kind == KindParameter) {
+void float64WasSet(ModelInstance *comp, const Float64Variable *var) {
+    if (var->kind == KindParameter) {
         comp->modelData.isConfigured = false;
     }
-    if (var.kind == KindInput) {
+    if (var->kind == KindInput) {
         comp->modelData.inputsSet = true;
     }
-    comp->isDirtyValues = true;
-    return OK;
 }
 
-static bool hasRoom(ModelInstance *comp, size_t nValues, size_t index) {
-    if (index >= nValues) {
-        logError(comp, "nValues = %zu is too small for the value references given.", nValues);
-    }
-    return index < nValues;
-}
 /* M and N are Integer parameters (fixed to 30) in FMI 2 and UInt64 structural ones in FMI 3 */
 static bool sizeOfThisType(ModelInstance *comp, ValueReference vr, bool asInt64) {
     bool fmi2 = comp->fmiVersion == FMIVersion2;
