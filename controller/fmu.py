@@ -7,12 +7,11 @@ package. A development build (``cmake -S . -B build && cmake --build build``) le
 and the timing contract are described in ``docs/fmu.md``.
 """
 
-import os
 from pathlib import Path
 
+from ..physics.fmu_files import ENV_VAR, FMI_VERSIONS, fmu_file, fmu_folder  # noqa: F401
+
 MODEL_IDENTIFIER = "RISController"
-FMI_VERSIONS = (2, 3)
-ENV_VAR = "RIS_FMU_DIR"
 FMI2_M = FMI2_N = 30         # FMI 2 has one scalar per cell voltage, so its RIS size is fixed
 
 
@@ -26,10 +25,7 @@ def fmu_dir():
         folder next to this module (where ``pip install .`` puts the FMUs). The folder is not
         checked for existence.
     """
-    override = os.environ.get(ENV_VAR)
-    if override:
-        return Path(override)
-    return Path(__file__).parent / "fmu"
+    return fmu_folder(Path(__file__).parent)
 
 
 def fmu_path(fmi_version=2):
@@ -57,16 +53,4 @@ def fmu_path(fmi_version=2):
     >>> fmu_path(3).name
     'RISController_fmi3.fmu'
     """
-    try:
-        version = int(float(fmi_version))
-    except (TypeError, ValueError):
-        version = None
-    if version not in FMI_VERSIONS or float(fmi_version) != version:
-        raise ValueError(f"fmi_version must be 2 or 3, got {fmi_version!r}")
-    directory = fmu_dir()
-    path = directory / f"{MODEL_IDENTIFIER}_fmi{version}.fmu"
-    if not path.is_file():
-        raise FileNotFoundError(
-            f"controller FMU for FMI {version} not found in {directory}; build it with "
-            f"`pip install .` or set {ENV_VAR}")
-    return path
+    return fmu_file(Path(__file__).parent, MODEL_IDENTIFIER, fmi_version, "controller FMU")
