@@ -35,6 +35,7 @@ from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
+from ...controller.observer import MODE_NUMBERS
 from ...plant.blocks import Block
 from .blocks import build_loop, python_controller, run_loop
 
@@ -214,9 +215,8 @@ class ControllerFMU:
     def _set_parameters(self, p):
         if "mode" in p:
             var = self._vars["mode"]
-            items = {item.name: int(item.value) for item in var.declaredType.items}
             setter = self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger
-            setter([var.valueReference], [items[p["mode"]]])
+            setter([var.valueReference], [mode_numbers(var)[p["mode"]]])
         for name in ("t_d_hat", "T_M", "f", "horizon", "sigma_n") + OPTION_NAMES:
             if name in p:
                 self._set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
@@ -270,10 +270,19 @@ class FMUController(Block):
         self.set_output("V", V)
 
 
+def mode_numbers(var):
+    """Mode name -> number of a controller FMU's ``mode`` variable: the items of the FMI 3
+    enumeration, or the numbers in the FMI 2 Integer's [min, max] (FMI 2 importers such as
+    libcosim ignore enumerations, so the FMI 2 FMU declares an Integer)."""
+    if var.declaredType is not None and var.declaredType.items:
+        return {item.name: int(item.value) for item in var.declaredType.items}
+    low, high = int(var.min), int(var.max)
+    return {name: number for name, number in MODE_NUMBERS.items() if low <= number <= high}
+
+
 def fmu_modes(model):
-    """The prediction modes a controller FMU offers (the items of its ``mode`` enumeration)."""
-    var = next(v for v in model.modelVariables if v.name == "mode")
-    return tuple(item.name for item in var.declaredType.items)
+    """The prediction modes a controller FMU offers."""
+    return tuple(mode_numbers(next(v for v in model.modelVariables if v.name == "mode")))
 
 
 class FMUEngine:

@@ -38,20 +38,6 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
-  <TypeDefinitions>
-    <SimpleType name="Mode" description="Observer-predictor mode">
-      <Enumeration>
-        <Item name="naive" value="1" description="hold the newest fix"/>
-        <Item name="ops" value="2" description="two-point velocity (OPS)"/>
-        <Item name="opa" value="3" description="three-point velocity and acceleration (OPA)"/>
-        <Item name="kf-cv" value="4" description="Kalman filter, constant velocity"/>
-        <Item name="kf-ca" value="5" description="Kalman filter, constant acceleration"/>
-        <Item name="imm" value="6" description="interacting multiple model of kf-cv and kf-ca"/>
-        <Item name="adaptive" value="7" description="bank of CV and CA filters weighted by their likelihood"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
-
   <LogCategories>
     <Category name="logEvents" description="Configuration and every new fix"/>
     <Category name="logStatusWarning" description="Warnings"/>
@@ -62,7 +48,7 @@
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
 
   <ModelVariables>
-    <!-- 1 --> <ScalarVariable name="mode" valueReference="1" description="Observer-predictor mode" causality="parameter" variability="fixed" initial="exact"><Enumeration declaredType="Mode" start="3"/></ScalarVariable>
+    <!-- 1 --> <ScalarVariable name="mode" valueReference="1" description="Observer-predictor mode: 1 naive (hold the newest fix), 2 ops (two-point velocity), 3 opa (three-point velocity and acceleration), 4 kf-cv, 5 kf-ca (Kalman filters, constant velocity / acceleration), 6 imm (interacting multiple model of kf-cv and kf-ca), 7 adaptive (bank of CV and CA filters weighted by their likelihood)" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="7" start="3"/></ScalarVariable>
     <!-- 2 --> <ScalarVariable name="t_d_hat" valueReference="2" description="Estimated control delay added to the look-ahead" causality="parameter" variability="tunable" initial="exact"><Real unit="s" min="0" start="0.02"/></ScalarVariable>
     <!-- 3 --> <ScalarVariable name="T_M" valueReference="3" description="Nominal localizer period" causality="parameter" variability="fixed" initial="exact"><Real unit="s" min="0" start="0.1"/></ScalarVariable>
     <!-- 4 --> <ScalarVariable name="M" valueReference="4" description="RIS rows (fixed to @FMI2_M@ in FMI 2: V[m,n] are static variables)" causality="parameter" variability="fixed" initial="exact"><Integer min="@FMI2_M@" max="@FMI2_M@" start="@FMI2_M@"/></ScalarVariable>
