@@ -1,0 +1,109 @@
+#include <string.h>
+
+#include "cosimulation.h"
+#include "float64.h"
+
+static const ValueReference float64Arrays[] = {vr_lead, vr_p};
+
+bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
+    ModelData *d = &comp->modelData;
+    switch (vr) {
+        case vr_time:
+            *var = (Float64Variable){&comp->time, 1, KindIndependent, RangeAny, "time"};
+            return true;
+        case vr_lead:
+            *var = (Float64Variable){&d->lead, 1, KindParameter, RangeNonNegative, "lead"};
+            return true;
+        case vr_p:
+            *var = (Float64Variable){d->p, 3, KindOutput, RangeAny, "p"};
+            return true;
+        default:
+            return false;
+    }
+}
+
+const ValueReference *float64References(size_t *count) {
+    *count = sizeof(float64Arrays) / sizeof(float64Arrays[0]);
+    return float64Arrays;
+}
+
+void float64WasSet(ModelInstance *comp, const Float64Variable *var) {
+    (void)var;
+    comp->isDirtyValues = true;   /* lead only shifts the look-up: the table stays loaded */
+}
+
+/* no Int64, UInt64 or Boolean variables */
+Status getInt64(ModelInstance *comp, ValueReference vr, int64_t values[], size_t nValues,
+                size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Get Integer / Int64", vr);
+}
+
+Status setInt64(ModelInstance *comp, ValueReference vr, const int64_t values[], size_t nValues,
+                size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Set Integer / Int64", vr);
+}
+
+Status getUInt64(ModelInstance *comp, ValueReference vr, uint64_t values[], size_t nValues,
+                 size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Get UInt64", vr);
+}
+
+Status setUInt64(ModelInstance *comp, ValueReference vr, const uint64_t values[], size_t nValues,
+                 size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Set UInt64", vr);
+}
+
+Status getBoolean(ModelInstance *comp, ValueReference vr, bool values[], size_t nValues,
+                  size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Get Boolean", vr);
+}
+
+Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], size_t nValues,
+                  size_t *index) {
+    (void)values, (void)nValues, (void)index;
+    return unknownReference(comp, "Set Boolean", vr);
+}
+
+Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
+                 size_t *index) {
+    if (!hasRoom(comp, nValues, *index)) {
+        return Error;
+    }
+    if (vr != vr_trajectory_file) {
+        return unknownReference(comp, "Get String", vr);
+    }
+    values[(*index)++] = comp->modelData.trajectory_file ? comp->modelData.trajectory_file : "";
+    return OK;
+}
+
+Status setString(ModelInstance *comp, ValueReference vr, const char *const values[],
+                 size_t nValues, size_t *index) {
+    ModelData *d = &comp->modelData;
+    char *copy;
+
+    if (!hasRoom(comp, nValues, *index)) {
+        return Error;
+    }
+    if (vr != vr_trajectory_file) {
+        return unknownReference(comp, "Set String", vr);
+    }
+    if (!allowedToSet(comp, KindParameter, "trajectory_file")) {
+        return Error;
+    }
+    copy = duplicateString(comp, values[*index] ? values[*index] : "");
+    if (!copy) {
+        logError(comp, "Out of memory.");
+        return Error;
+    }
+    (*index)++;
+    freeMemory(comp, d->trajectory_file);
+    d->trajectory_file = copy;
+    d->isConfigured = false;
+    comp->isDirtyValues = true;
+    return OK;
+}
