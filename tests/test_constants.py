@@ -41,10 +41,19 @@ TWINS = {
     "BANK_SIZE": k.BANK_SIZE, "LADDER_LENGTH": len(k.CV_LADDER),
     "LOG_TWO_PI": float(np.log(2.0 * np.pi)),
     "LUT_MAX_LINE": lut.LUT_MAX_LINE, "LUT_MAX_FILE_SIZE": lut.LUT_MAX_FILE_SIZE,
+    # the cell and the plant (RISChannel)
+    "EPS0": k.EPS0, "ETA0": k.ETA0, "EPS_R_RE": k.EPS_R.real, "EPS_R_IM": k.EPS_R.imag,
+    "GAP": k.GAP, "SUBSTRATE": k.SUBSTRATE, "CJ0": k.CJ0, "VJ": k.VJ, "GRADING": k.GRADING,
+    "R_S": k.R_S, "L_S": k.L_S, "C_P": k.C_P, "V_MIN": k.V_MIN, "V_MAX": k.V_MAX,
+    "G_R_DIPOLE": k.G_R_DIPOLE, "DEFAULT_P_TX": k.P_TX, "DEFAULT_BS_PATTERN_Q": k.BS_PATTERN_Q,
+    "DEFAULT_T_D": k.T_D,
 }
 C_ONLY = {
     "CONSTANTS_H": "include guard",
     "LUT_FILE_NAME": "the FMU's resource file name",
+    "MIN_CELL_DISTANCE": "RISChannel's screen of p and r_tx (the Python blocks do not screen)",
+    "DELAY_TOLERANCE": "RISChannel's time-keyed delay line (plant/delay.py counts steps)",
+    "FALLBACK_DBM": "RISChannel's outputs before any valid input",
 }
 
 

@@ -45,6 +45,30 @@
 #define DEFAULT_ANCHOR_CV 0.85         /* adaptive: kf-cv's share of it */
 #define BANK_SIZE 12                   /* adaptive: most filters (2 + both ladders) */
 
+/* the RIS cell (physics/cell.py's CellParameters) and the plant (plant/backscatter.py); the
+   plant FMU RISChannel evaluates them */
+#define EPS0 8.8541878188e-12          /* vacuum permittivity, F/m (CODATA, as scipy) */
+#define ETA0 376.7303134118051         /* sqrt(MU0 / EPS0), the double Python computes, Ohm */
+#define EPS_R_RE 4.4                   /* substrate relative permittivity, real part */
+#define EPS_R_IM -0.088                /* and imaginary part */
+#define GAP 1e-3                       /* gap between patches, m */
+#define SUBSTRATE 1.57e-3              /* substrate thickness, m */
+#define CJ0 31e-12                     /* SMV1705 zero-bias junction capacitance, F */
+#define VJ 3.0                         /* junction potential, V */
+#define GRADING 2.0                    /* grading coefficient */
+#define R_S 0.32                       /* series resistance, Ohm */
+#define L_S 1.7e-9                     /* series inductance, H */
+#define C_P 0.0                        /* package capacitance, F */
+#define V_MIN 0.0                      /* V: the varactor's reverse voltage range */
+#define V_MAX 12.0
+#define G_R_DIPOLE 0.71199             /* half-wave dipole gain constant */
+#define DEFAULT_P_TX 50.0              /* W */
+#define DEFAULT_BS_PATTERN_Q 100.0     /* BS pattern exponent q */
+#define DEFAULT_T_D 0.02               /* s: the plant's control delay */
+#define MIN_CELL_DISTANCE 1e-6         /* m: a UE or BS closer to a cell centre is refused */
+#define DELAY_TOLERANCE 1e-9           /* s: times this close count as one instant */
+#define FALLBACK_DBM -300.0            /* dBm: the plant's powers before any valid input */
+
 #define MAX_CELLS_PER_AXIS 4096
 #define MAX_CELLS 4194304              /* M * N */
 #define MAX_COORDINATE 1e6             /* m: larger |y_i| or |r_tx_i| are rejected */
