@@ -22,7 +22,7 @@ import warnings
 STUDY_COMMANDS = ("sweep", "delay-analysis", "report")
 ENGINE_HELP = ("fmu: the controller FMU via fmpy; reference: the Python closed loop, "
                "vectorised; batch: the same, organised for throughput; blocks: the fmu engine's "
-               "loop with the Python controller")
+               "loop with the Python controller; ssp: the loop as an SSP of FMUs run by libcosim")
 
 
 class UsageError(Exception):
@@ -41,27 +41,45 @@ def _modes(text):
     return modes
 
 
+def _run_options(command):
+    """The scenario and its run options, shared by ``run`` and ``ssp``."""
+    command.add_argument("scenario", help="shipped scenario name (see `ris-cosim scenarios`) or "
+                                          ".json file")
+    command.add_argument("--profile",
+                         help="as-printed (default) or paper-fit (docs/physics.md 9)")
+    command.add_argument("--sigma-n", type=float, help="localizer noise std, m")
+    command.add_argument("--td", type=float, help="control delay t_d, s")
+    command.add_argument("--td-hat", type=float, help="estimated control delay, s (default t_d)")
+    command.add_argument("--tm", type=float, help="localizer period T_M, s")
+    command.add_argument("--duration", type=float, help="simulated time, s")
+    command.add_argument("--reflection", choices=["ideal", "varactor"])
+    command.add_argument("--power", choices=["coherent", "paper"])
+    command.add_argument("--seed", type=int)
+    command.add_argument("--localizer", choices=["replay", "live"],
+                         help="ssp: the Localizer FMU replays the run's fixes (default) or draws "
+                              "its own seeded noise")
+
+
 def _run_parser(sub):
     run = sub.add_parser("run", help="co-simulate one scenario and write results")
-    run.add_argument("scenario", help="shipped scenario name (see `ris-cosim scenarios`) or "
-                                      ".json file")
-    run.add_argument("--profile", help="as-printed (default) or paper-fit (docs/physics.md 9)")
+    _run_options(run)
     run.add_argument("--modes", type=_modes, default=["ideal", "naive", "ops", "opa"],
                      help="comma list, e.g. ideal,naive,ops,opa (also kf-cv, kf-ca, imm, "
                           "adaptive)")
     run.add_argument("--engine", default="fmu", help=ENGINE_HELP + " (default fmu)")
     run.add_argument("--fmi", type=int, choices=[2, 3],
                      help="FMI version of the controller FMU (fmu engine; default 2)")
-    run.add_argument("--sigma-n", type=float, help="localizer noise std, m")
-    run.add_argument("--td", type=float, help="control delay t_d, s")
-    run.add_argument("--td-hat", type=float, help="estimated control delay, s (default t_d)")
-    run.add_argument("--tm", type=float, help="localizer period T_M, s")
-    run.add_argument("--duration", type=float, help="simulated time, s")
-    run.add_argument("--reflection", choices=["ideal", "varactor"])
-    run.add_argument("--power", choices=["coherent", "paper"])
-    run.add_argument("--seed", type=int)
     run.add_argument("--realizations", type=int)
     run.add_argument("--out", default="out", help="output folder (default ./out)")
+
+    ssp = sub.add_parser("ssp", help="write a scenario's closed loop as an SSP archive of FMUs "
+                                     "(docs/ssp.md)")
+    _run_options(ssp)
+    ssp.add_argument("--mode", default="opa",
+                     help="controller mode (default opa; naive, ops, kf-cv, kf-ca, imm, adaptive)")
+    ssp.add_argument("--realization", type=int, default=0,
+                     help="which realization's trajectory and fixes (default 0)")
+    ssp.add_argument("--out", required=True, help="the archive to write, FILE.ssp")
 
 
 def _study_parsers(sub):

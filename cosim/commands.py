@@ -2,19 +2,24 @@
 each, called by :mod:`.cli` with the parsed arguments; the study commands are in
 :mod:`.study_commands`. Bad user input raises ValueError (one line, exit status 2)."""
 
+import dataclasses
 import json
 import sys
 from contextlib import closing
+from pathlib import Path
 
 from tqdm import tqdm
 
 from ..physics.checks import check_choice, check_count
 from .bench import run_benchmarks, table
 from .files import check_targets, output_folder
+from .engines.ssp import localizer_seed
 from .fmu_info import describe
+from .realization import draw, realization_seeds
 from .report import RUN_FILES, loss_table, write_all
 from .run import ENGINES, check_schemes, simulate
 from .scenarios import DEFAULT_PROFILE, RunConfig, available_scenarios, load_scenario
+from .ssp import check_exportable, timing, write_archive
 
 # the options of `ris-cosim run` that set a run parameter: attribute -> (RunConfig field, flag)
 RUN_OPTIONS = {"sigma_n": ("sigma_n", "--sigma-n"), "td": ("t_d", "--td"),
@@ -42,19 +47,28 @@ class _Progress:
             self.bar.close()
 
 
+def _scenario(args):
+    """The scenario of the run options (``run`` and ``ssp``)."""
+    given = {}
+    for attribute, (field, flag) in RUN_OPTIONS.items():
+        if getattr(args, attribute, None) is not None:   # the option's own name in any error
+            given[field] = RunConfig.check_field(field, getattr(args, attribute), flag)
+    return load_scenario(args.scenario, profile=args.profile or DEFAULT_PROFILE,
+                         reflection=args.reflection, power=args.power, **given)
+
+
 def run(args):
     """``ris-cosim run``: one scenario through the controller; the result files."""
     check_choice("engine", args.engine, tuple(ENGINES))
     modes = check_schemes(args.modes)
-    given = {}
-    for attribute, (field, flag) in RUN_OPTIONS.items():
-        if getattr(args, attribute) is not None:       # the option's own name in any error
-            given[field] = RunConfig.check_field(field, getattr(args, attribute), flag)
-    scenario = load_scenario(args.scenario, profile=args.profile or DEFAULT_PROFILE,
-                             reflection=args.reflection, power=args.power, **given)
+    scenario = _scenario(args)
     if args.fmi is not None and args.engine != "fmu":
         raise ValueError(f"--fmi applies to the fmu engine only, not to {args.engine}")
+    if args.localizer is not None and args.engine != "ssp":
+        raise ValueError(f"--localizer applies to the ssp engine only, not to {args.engine}")
     options = {} if args.fmi is None else {"fmi_version": args.fmi}
+    if args.localizer is not None:
+        options["localizer"] = args.localizer
     with output_folder(args.out) as out, closing(_Progress(scenario.config.realizations)) as bar:
         check_targets(out / name for name in RUN_FILES)      # before the run, not after it
         result = simulate(scenario, modes, args.engine, progress=bar, **options)
@@ -71,6 +85,31 @@ def run(args):
     print(loss_table(result))
     print(f"wrote {out / 'summary.json'}, {out / 'timeseries.csv'}, {out / 'power.png'}, "
           f"{out / 'trajectory.png'}")
+
+
+def ssp(args):
+    """``ris-cosim ssp``: the scenario's loop as an SSP archive (docs/ssp.md)."""
+    scenario = _scenario(args)
+    cfg = scenario.config
+    localizer = args.localizer or "replay"
+    check_exportable(cfg, args.mode, localizer)
+    r = args.realization
+    if r < 0:
+        raise ValueError(f"--realization must be an integer >= 0, got {r}")
+    seeds = realization_seeds(dataclasses.replace(cfg, realizations=r + 1))[r]
+    t, p, fix_t, fix_y = draw(scenario, seeds)
+    path = Path(args.out)
+    if path.suffix != ".ssp":
+        raise ValueError(f"--out must name an .ssp file, got {args.out}")
+    check_targets([path])
+    write_archive(path, scenario, args.mode, t, p, fix_t, fix_y, localizer=localizer,
+                  seed=localizer_seed(seeds), lut=None)
+    tm = timing(cfg)
+    print(f"wrote {path}: {scenario.name} ({scenario.profile}), mode {args.mode}, realization "
+          f"{r}, localizer {localizer}, {cfg.n_steps} steps of {cfg.T:g} s")
+    print(f"timing mapped for a fixed-step master (docs/ssp.md): localizer lag {tm['lag']:g} s, "
+          f"controller t_d_hat {tm['t_d_hat']:g} s and horizon {tm['horizon']:g} s, channel "
+          f"t_d {tm['t_d']:g} s; P_r read at t_(k+1) is step k")
 
 
 def scenarios(_args):

@@ -27,11 +27,13 @@ from .engines.batch import BatchEngine
 from .engines.blocks import BlocksEngine
 from .engines.fmu import FMUEngine
 from .engines.reference import CHUNK_CELLS, ReferenceEngine
+from .engines.ssp import SSPEngine
 from .losses import loss_windows, losses_db
 from .realization import check_path
 
 SCHEMES = ("ideal", "naive", "ops", "opa")
-ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEngine)}
+ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEngine,
+                               SSPEngine)}
 # engine options for a run that is one of many running in parallel (a sweep's points): one
 # thread each, and FMI 3, which takes any RIS size
 PARALLEL_OPTIONS = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3}}
@@ -151,7 +153,7 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
     modes : sequence of str
         'ideal' (always included: losses are relative to it), 'naive', 'ops', 'opa' and the
         reference predictors 'kf-cv', 'kf-ca', 'imm', 'adaptive'.
-    engine : {'reference', 'batch', 'fmu', 'blocks'}
+    engine : {'reference', 'batch', 'fmu', 'blocks', 'ssp'}
         How the loop is computed (the module docstring); the results agree to 1e-9 dB.
     lut : PhaseLUT, optional
         Phase-to-voltage table (default: the shipped one).
@@ -159,7 +161,8 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
         Called as ``progress(done, total)`` as realizations complete.
     **options
         Engine options: ``workers`` (batch: threads, default 2); ``fmi_version`` (fmu: 2 or 3,
-        default 2) and ``fmu`` (fmu: an FMU file instead of the installed one).
+        default 2) and ``fmu`` (fmu: an FMU file instead of the installed one); ``localizer``
+        (ssp: 'replay', the default, or 'live').
 
     Returns
     -------

@@ -21,8 +21,9 @@ REPO = Path(__file__).parents[1]
 ALLOWED = {"physics": set(), "controller": {"physics"}, "plant": {"physics"},
            "cosim": {"physics", "controller", "plant"}}
 # optional or heavy third-party packages that may be imported inside a function (filterpy and
-# scipy: 0.5-0.7 s of start-up that a run without Kalman modes does not need, test_imports.py)
-LAZY_OK = {"distributed", "pythonfmu", "filterpy", "scipy"}
+# scipy: 0.5-0.7 s of start-up that a run without Kalman modes does not need, test_imports.py;
+# libcosimpy: optional, only the ssp engine needs it)
+LAZY_OK = {"distributed", "pythonfmu", "filterpy", "scipy", "libcosimpy"}
 
 
 def modules():

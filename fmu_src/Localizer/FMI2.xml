@@ -33,15 +33,6 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
-  <TypeDefinitions>
-    <SimpleType name="Mode" description="Where the fixes come from">
-      <Enumeration>
-        <Item name="live" value="1" description="sampled from the input p every T_M, with noise and dropouts"/>
-        <Item name="replay" value="2" description="the rows of fix_file"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
-
   <LogCategories>
     <Category name="logEvents" description="Configuration"/>
     <Category name="logStatusWarning" description="Warnings"/>
@@ -52,7 +43,7 @@
   <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001"/>
 
   <ModelVariables>
-    <!-- 1 --> <ScalarVariable name="mode" valueReference="1" description="Where the fixes come from: 1 live, 2 replay" causality="parameter" variability="fixed" initial="exact"><Enumeration declaredType="Mode" start="1"/></ScalarVariable>
+    <!-- 1 --> <ScalarVariable name="mode" valueReference="1" description="Where the fixes come from: 1 live, 2 replay" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="2" start="1"/></ScalarVariable>
     <!-- 2 --> <ScalarVariable name="T_M" valueReference="2" description="Nominal localizer period: fix q is due at start time + round-half-even(q T_M / T) T" causality="parameter" variability="fixed" initial="exact"><Real unit="s" min="0" start="0.1"/></ScalarVariable>
     <!-- 3 --> <ScalarVariable name="T" valueReference="3" description="Step grid the fix times lie on (the co-simulation step), at most T_M" causality="parameter" variability="fixed" initial="exact"><Real unit="s" min="0" start="0.001"/></ScalarVariable>
     <!-- 4 --> <ScalarVariable name="sigma_n" valueReference="4" description="Standard deviation of the fixes' Gaussian noise per axis" causality="parameter" variability="fixed" initial="exact"><Real unit="m" min="0" start="0"/></ScalarVariable>

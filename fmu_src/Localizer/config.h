@@ -13,6 +13,7 @@
 
 #define LOCALIZER_DEFAULT_T_M 0.1     /* s */
 #define LOCALIZER_DEFAULT_T 0.001     /* s: the step grid of the fix times */
+#define FIXES_FILE_NAME "fixes.csv"   /* replay with an empty fix_file: in the resources folder */
 #define MAX_FIX_INDEX 4503599627370496u  /* 2^52: the most fixes of one run (q stays exact) */
 
 typedef unsigned int ValueReference;

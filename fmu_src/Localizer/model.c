@@ -63,8 +63,6 @@ static Status validateParameters(ModelInstance *comp) {
     } else if (d->mode == LocalizerLive && !(d->dropout < 1.0)) {
         logError(comp, "dropout must be in [0, 1) (a probability; 1 would lose every fix after "
                  "the first), got %g.", d->dropout);
-    } else if (d->mode == LocalizerReplay && (!d->fix_file || !*d->fix_file)) {
-        logError(comp, "mode = replay needs fix_file, the table of the fixes to replay.");
     } else {
         return OK;
     }
@@ -98,7 +96,7 @@ Status configure(ModelInstance *comp) {
     d->rows = NULL;
     d->rowCount = 0;
     if (d->mode == LocalizerReplay
-        && loadTable(comp, d->fix_file, NULL, "fix_file", &d->rows, &d->rowCount) != OK) {
+        && loadTable(comp, d->fix_file, FIXES_FILE_NAME, "fix_file", &d->rows, &d->rowCount) != OK) {
         return Error;
     }
     if (resetRun(comp) != OK) {

@@ -38,21 +38,6 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
-  <TypeDefinitions>
-    <SimpleType name="PowerModel" description="Received-power model">
-      <Enumeration>
-        <Item name="coherent" value="1" description="bistatic radar equation, cell fields added before squaring"/>
-        <Item name="paper" value="2" description="eq. (Pr) of the paper as printed"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="ReflectionModel" description="Cell reflection model">
-      <Enumeration>
-        <Item name="ideal" value="1" description="|Gamma| = 1 at the exact phase for r_hat"/>
-        <Item name="varactor" value="2" description="Gamma(V) of the cell model for the applied voltages"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
-
   <LogCategories>
     <Category name="logEvents" description="Configuration and the end of a run of rejected inputs"/>
     <Category name="logStatusWarning" description="Warnings"/>
@@ -63,8 +48,8 @@
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
 
   <ModelVariables>
-    <!-- 1 --> <ScalarVariable name="power" valueReference="3" description="Power model" causality="parameter" variability="fixed" initial="exact"><Enumeration declaredType="PowerModel" start="1"/></ScalarVariable>
-    <!-- 2 --> <ScalarVariable name="reflection" valueReference="8" description="Reflection model" causality="parameter" variability="fixed" initial="exact"><Enumeration declaredType="ReflectionModel" start="1"/></ScalarVariable>
+    <!-- 1 --> <ScalarVariable name="power" valueReference="3" description="Power model" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="2" start="1"/></ScalarVariable>
+    <!-- 2 --> <ScalarVariable name="reflection" valueReference="8" description="Reflection model" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="2" start="1"/></ScalarVariable>
     <!-- 3 --> <ScalarVariable name="p_tx" valueReference="1" description="BS transmit power" causality="parameter" variability="fixed" initial="exact"><Real unit="W" min="0" start="50"/></ScalarVariable>
     <!-- 4 --> <ScalarVariable name="q" valueReference="2" description="BS pattern exponent: G_t = cos^q(theta_tx) / int_0^(pi/2) cos^q" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" start="100"/></ScalarVariable>
     <!-- 5 --> <ScalarVariable name="t_d" valueReference="9" description="Control delay: the setting computed at t takes effect at t + t_d" causality="parameter" variability="fixed" initial="exact"><Real unit="s" min="0" start="0.02"/></ScalarVariable>

@@ -1,6 +1,6 @@
 """The RISChannel plant FMU (FMI 2 and 3) against its Python twins: the DelayLine and Backscatter
 blocks (P_r) and the reference engine's ideal benchmark (P_ideal), plus conformance, bad inputs,
-FMU states and independent instances (docs/plant-fmus-channel.md)."""
+FMU states and independent instances (docs/plant-fmus.md, "RISChannel")."""
 
 import importlib.util
 import os

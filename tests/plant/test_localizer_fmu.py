@@ -324,7 +324,7 @@ def test_bad_input_at_the_start_holds_the_documented_start_values(localizer, ver
 @pytest.mark.parametrize("params, problem", [
     (dict(T_M=0.01, T=0.02), "must not be longer than T_M"),
     (dict(dropout=1.0), "dropout must be in [0, 1)"),
-    (dict(mode=REPLAY), "needs fix_file"),
+    (dict(mode=REPLAY), "resources/fixes.csv"),    # empty fix_file: the shipped FMU has none
 ])
 def test_bad_parameters_fail_initialization(localizer, version, params, problem):
     loc = localizer(version, initialize=False)

@@ -1,0 +1,118 @@
+"""The ``ssp`` engine: the loop as the SSP system of :mod:`~ris_predictive_control.cosim.ssp`,
+run by libcosim (the Open Simulation Platform's co-simulation library, an existing engine, FMI 2).
+
+Per realization and controller mode, the system (UETrajectory -> Localizer -> RISController ->
+RISChannel) is written unpacked into a scratch folder and run with libcosim's fixed-step
+algorithm at the control period T; the channel's ``P_r`` and ``P_ideal`` and the controller's
+``r_hat`` are read after every step and mapped back to the reference's steps
+(docs/ssp.md, "Timing"). The localizer replays the run's own fixes (``replay``, the default:
+the same numbers as every other engine) or draws its own seeded noise (``live``: the Localizer
+FMU's generator, statistically equal). libcosimpy is imported only when this engine runs.
+"""
+
+import shutil
+import tempfile
+
+import numpy as np
+
+from ...plant.noise import localizer_fixes
+from ..realization import Realization, draw, realization_seeds
+from ..ssp import (CONTROLLER_LAG_STEPS, OUTPUT_LAG_STEPS, check_exportable, step_ns,
+                   write_system)
+
+
+def _libcosim():
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimObserver import CosimObserver
+    except ImportError:
+        raise ValueError("the ssp engine needs libcosimpy (pip install libcosimpy; wheels for "
+                         "CPython 3.11+ on x86-64 Linux)") from None
+    log_output_level(CosimLogLevel.ERROR)
+    return CosimExecution, CosimObserver
+
+
+def localizer_seed(seeds):
+    """The Localizer FMU's seed (an FMI 2 Integer, 0 .. 2^31 - 1) of a realization's seeds."""
+    return int(seeds[1].generate_state(1)[0] & 0x7FFFFFFF)
+
+
+def run_system(folder, n_steps, T):
+    """Run the unpacked SSP in ``folder`` for the reference's ``n_steps`` steps of ``T`` s.
+
+    Returns (P_r (K,), P_ideal (K,), r_hat (K, 3)) on the reference's step grid.
+    """
+    CosimExecution, CosimObserver = _libcosim()
+    execution = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=step_ns(T))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    index = {info.name.decode(): info.index for info in execution.slave_infos()}
+
+    def refs(component, names):
+        found = {v.name.decode(): v.reference for v in execution.slave_variables(index[component])}
+        return [found[name] for name in names]
+
+    channel, controller = index["channel"], index["controller"]
+    power_refs = refs("channel", ["P_r", "P_ideal"])
+    r_hat_refs = refs("controller", ["r_hat[1]", "r_hat[2]", "r_hat[3]"])
+    total = n_steps + CONTROLLER_LAG_STEPS
+    power, r_hat = np.empty((total, 2)), np.empty((total, 3))
+    for i in range(total):          # the values at t_(i+1)
+        if not execution.step(1):
+            raise ValueError(f"libcosim stopped the SSP run at step {i + 1}: "
+                             f"{execution.status()}")
+        power[i] = observer.last_real_values(channel, power_refs)
+        r_hat[i] = observer.last_real_values(controller, r_hat_refs)
+    first = OUTPUT_LAG_STEPS - 1
+    settings = r_hat[CONTROLLER_LAG_STEPS - 1:CONTROLLER_LAG_STEPS - 1 + n_steps]
+    return power[first:first + n_steps, 0], power[first:first + n_steps, 1], settings
+
+
+class SSPEngine:
+    """The SSP system run by libcosim (engine ``ssp``); used through
+    :func:`~ris_predictive_control.cosim.run.simulate`.
+
+    Parameters
+    ----------
+    scenario, modes, lut
+        As every engine (the LUT travels inside the controller and channel FMUs).
+    localizer : {'replay', 'live'}
+        The Localizer FMU plays the run's fixes, or draws its own noise (its generator).
+    """
+
+    name = "ssp"
+
+    def __init__(self, scenario, modes, lut, localizer="replay"):
+        self.scenario, self.modes, self.lut, self.localizer = scenario, modes, lut, localizer
+        self.controller_modes = [m for m in modes if m != "ideal"]
+        if not self.controller_modes:
+            raise ValueError("the ssp engine runs the controller: give at least one mode "
+                             "besides ideal (the ideal benchmark is the channel's P_ideal)")
+        for mode in self.controller_modes:
+            check_exportable(scenario.config, mode, localizer)
+        _libcosim()
+        self.extra = {"engines": {m: self.name for m in self.controller_modes},
+                      "localizer": localizer}
+
+    def realizations(self):
+        """Yield (r, :class:`Realization`) for every realization, in order."""
+        cfg = self.scenario.config
+        for r, seeds in enumerate(realization_seeds(cfg)):
+            t, p, fix_t, fix_y = draw(self.scenario, seeds)
+            seed = localizer_seed(seeds)
+            if self.localizer == "live":
+                fix_t, fix_y = localizer_fixes(t, p, cfg.T_M, cfg.sigma_n, seed, cfg.dropout)
+            power, r_hat = {}, {}
+            for mode in self.controller_modes:
+                folder = tempfile.mkdtemp(prefix="ris-ssp-run-")
+                try:
+                    write_system(folder, self.scenario, mode, t, p, fix_t, fix_y,
+                                 localizer=self.localizer, seed=seed, lut=self.lut)
+                    power[mode], ideal, r_hat[mode] = run_system(folder, cfg.n_steps, cfg.T)
+                finally:
+                    shutil.rmtree(folder, ignore_errors=True)
+            if "ideal" in self.modes:
+                power["ideal"], r_hat["ideal"] = ideal, p
+            yield r, Realization(t, p, fix_t, fix_y, {m: r_hat[m] for m in self.modes},
+                                 {m: power[m] for m in self.modes})
