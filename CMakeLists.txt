@@ -1,6 +1,6 @@
-# Top-level build driven by `pip install .` (scikit-build-core): the controller FMUs (installed
-# into the package folder `controller/fmu`), the batch engine's kernel and the C benchmark
-# driver (into `cosim/native`).
+# Top-level build driven by `pip install .` (scikit-build-core): the FMUs (the controller's
+# into the package folder `controller/fmu`, the plant's into `plant/fmu`), the batch engine's
+# kernel and the C benchmark drivers (into `cosim/native`).
 cmake_minimum_required(VERSION 3.18)
 project(ris_predictive_control C)
 
@@ -27,3 +27,12 @@ target_include_directories(fmu_bench PRIVATE fmu_src/include fmu_src/RISControll
 target_compile_options(fmu_bench PRIVATE -O2 -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(fmu_bench PRIVATE ${CMAKE_DL_LIBS} m)
 install(TARGETS fmu_bench RUNTIME DESTINATION ris_predictive_control/cosim/native)
+
+# the same for the RISChannel plant FMU
+add_executable(channel_bench fmu_src/tests/channel_bench.c)
+set_target_properties(channel_bench PROPERTIES C_STANDARD 99)
+target_include_directories(channel_bench PRIVATE fmu_src/include fmu_src/RISChannel
+                           fmu_src/RISController fmu_src/common)
+target_compile_options(channel_bench PRIVATE -O2 -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(channel_bench PRIVATE ${CMAKE_DL_LIBS} m)
+install(TARGETS channel_bench RUNTIME DESTINATION ris_predictive_control/cosim/native)

@@ -9,6 +9,8 @@ b. the peer baseline: the Python reference controller packaged with pythonfmu, s
 c. ``ris-cosim run ue1`` (FMU engine, four modes, 1.5 s simulated) wall time;
 d. the noise study (13 sigma_n x 100 realisations x 1.5 s, naive/OPS/OPA, batch engine) wall time
    and peak RSS;
+e. the RISChannel plant FMU's step at 30 x 30 from C (``channel_bench``: set V, r_hat, p; read
+   P_r, P_ideal, loss; doStep), ideal and varactor reflection;
 plus the FMU's memory per instance for each size. Every timing is repeated; the median is
 reported.
 """
@@ -28,12 +30,15 @@ from fmpy import extract, read_model_description
 
 from ..controller.fmu import fmu_path
 from ..controller.observer import MODE_NUMBERS
+from ..plant.fmu import plant_fmu_path
 from .engines.fmu import ControllerFMU
 from .run import simulate
 from .scenarios import load_scenario
 
 SIZES = ((10, 10), (30, 30), (100, 100))
 BENCH_BINARY = Path(__file__).parent / "native" / "fmu_bench"
+CHANNEL_BENCH = Path(__file__).parent / "native" / "channel_bench"
+REFLECTION_NUMBERS = {"ideal": 1, "varactor": 2}       # RISChannel's reflection parameter
 PEER_SOURCE = Path(__file__).parent / "peer" / "ris_controller_py.py"
 PEER_SIZE_LINE = "SIZE = 30"   # in PEER_SOURCE; replaced to build the peer for each size
 
@@ -105,6 +110,28 @@ def _mode_costs(unzipdir, steps, repeat):
     for r in rows:
         r["plain_vs_ops"], r["fix_vs_ops"] = r["plain_us"] / ops, r["fix_us"] / ops
     return rows
+
+
+def _channel_step_us(steps, repeat):
+    """RISChannel at 30 x 30 from C, per reflection model: [{reflection, c_us}], or a note."""
+    if not CHANNEL_BENCH.exists():
+        return [], f"C benchmark driver {CHANNEL_BENCH} not built: no RISChannel timing"
+    try:
+        fmu = plant_fmu_path("RISChannel", 3)
+    except FileNotFoundError as exc:
+        return [], str(exc)
+    work = tempfile.mkdtemp(prefix="ris-bench-channel-")
+    try:
+        extract(str(fmu), work)
+        rows = []
+        for name, number in REFLECTION_NUMBERS.items():
+            out = subprocess.run([str(CHANNEL_BENCH), work, "30", "30", str(steps), str(repeat),
+                                  str(number)], capture_output=True, text=True, check=True)
+            rows.append({"M": 30, "N": 30, "reflection": name,
+                         "c_us": json.loads(out.stdout)["us_per_step"]})
+        return rows, None
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def _peer_in_process(M, steps, repeat, min_s=0.2):
@@ -258,6 +285,9 @@ def run_benchmarks(repeat=5, quick=False):
              for _, _, out in runs]
     results["noise_study"] = {"realizations": realizations, "wall_s": statistics.median(study),
                               "peak_rss_mib": max(peak for _, peak, _ in runs)}
+    results["channel_step"], why = _channel_step_us(200 if quick else 2000, repeat)
+    if why:
+        results["notes"].append(why)
     return results
 
 
@@ -298,5 +328,9 @@ def table(results):
     n = results["noise_study"]
     lines.append(f"noise study (13 sigma_n x {n['realizations']} x 1.5 s, batch engine): "
                  f"{n['wall_s']:.1f} s, peak RSS {n['peak_rss_mib']:.0f} MiB")
+    for r in results.get("channel_step", []):
+        lines.append(f"RISChannel plant FMU step at {r['M']} x {r['N']}, {r['reflection']} "
+                     f"reflection, from C (set V, r_hat, p; read P_r, P_ideal, loss; doStep): "
+                     f"{r['c_us']:.1f} us")
     lines += [f"note: {note}" for note in results["notes"]]
     return "\n".join(lines)

@@ -39,7 +39,7 @@ LOCALIZER_LAG_STEPS = 1     # trajectory -> localizer
 CONTROLLER_LAG_STEPS = 2    # trajectory -> localizer -> controller
 CHANNEL_DELAY_STEPS = 1     # the delay line is this much shorter than t_d
 OUTPUT_LAG_STEPS = 1        # the power read at t_(k+1) is the reference's step k
-LOCALIZER_MODES = ("replay", "live")
+LOCALIZER_MODES = {"replay": 2, "live": 1}    # the Localizer FMU's mode numbers
 POWER_NUMBERS = {"coherent": 1, "paper": 2}
 REFLECTION_NUMBERS = {"ideal": 1, "varactor": 2}
 COMPONENTS = ("trajectory", "localizer", "controller", "channel")
@@ -108,7 +108,7 @@ def parameters(cfg, mode, localizer, seed):
     channel = {"f": cfg.frequency, "p_tx": cfg.p_tx, "q": cfg.q, "t_d": tm["t_d"],
                "power": POWER_NUMBERS[cfg.power], "reflection": REFLECTION_NUMBERS[cfg.reflection]}
     channel.update(_vector("r_tx", cfg.r_tx))
-    localizer_parameters = {"mode": LOCALIZER_MODES.index(localizer) + 1, "T_M": cfg.T_M,
+    localizer_parameters = {"mode": LOCALIZER_MODES[localizer], "T_M": cfg.T_M,
                             "T": cfg.T, "sigma_n": cfg.sigma_n, "seed": int(seed),
                             "dropout": cfg.dropout, "lag": tm["lag"]}
     return {"trajectory": {"lead": 0.0}, "localizer": localizer_parameters,

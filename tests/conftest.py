@@ -45,8 +45,8 @@ if FUZZ_PROFILE not in FUZZ_PROFILES:
                             f"got {FUZZ_PROFILE!r}")
 settings.load_profile(FUZZ_PROFILE)
 
-# the skip reasons that RIS_REQUIRE_FMUS turns into failures (controller/fmu.py, fmu_path)
-MISSING_FMU = re.compile(r"controller FMU for FMI \S+ not found")
+# the skip reasons that RIS_REQUIRE_FMUS turns into failures (physics/fmu_files.py, fmu_file)
+MISSING_FMU = re.compile(r"(controller FMU|plant FMU \S+) for FMI \S+ not found")
 
 
 def required(name):

@@ -23,6 +23,7 @@ from ..ssp import (CONTROLLER_LAG_STEPS, OUTPUT_LAG_STEPS, check_exportable, ste
 
 def _libcosim():
     try:
+        from libcosimpy.CosimEnums import CosimVariableType
         from libcosimpy.CosimExecution import CosimExecution
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
         from libcosimpy.CosimObserver import CosimObserver
@@ -30,7 +31,7 @@ def _libcosim():
         raise ValueError("the ssp engine needs libcosimpy (pip install libcosimpy; wheels for "
                          "CPython 3.11+ on x86-64 Linux)") from None
     log_output_level(CosimLogLevel.ERROR)
-    return CosimExecution, CosimObserver
+    return CosimExecution, CosimObserver, CosimVariableType.REAL
 
 
 def localizer_seed(seeds):
@@ -43,30 +44,39 @@ def run_system(folder, n_steps, T):
 
     Returns (P_r (K,), P_ideal (K,), r_hat (K, 3)) on the reference's step grid.
     """
-    CosimExecution, CosimObserver = _libcosim()
+    CosimExecution, CosimObserver, REAL = _libcosim()
     execution = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=step_ns(T))
-    observer = CosimObserver.create_last_value()
+    total = n_steps + CONTROLLER_LAG_STEPS
+    observer = CosimObserver.create_time_series(buffer_size=total + 1)
     execution.add_observer(observer=observer)
     index = {info.name.decode(): info.index for info in execution.slave_infos()}
+    watched = {("channel", "P_r"), ("channel", "P_ideal"), ("controller", "r_hat[1]"),
+               ("controller", "r_hat[2]"), ("controller", "r_hat[3]")}
+    refs = {}
+    for component in ("channel", "controller"):
+        for v in execution.slave_variables(index[component]):
+            if (component, v.name.decode()) in watched:
+                refs[component, v.name.decode()] = (index[component], v.reference)
+                observer.start_time_series(index[component], v.reference, REAL)
+    if not execution.step(total):
+        raise ValueError(f"libcosim stopped the SSP run: {execution.status()}")
 
-    def refs(component, names):
-        found = {v.name.decode(): v.reference for v in execution.slave_variables(index[component])}
-        return [found[name] for name in names]
+    def series(component, name, lag):
+        """The samples at t_lag .. t_(lag + K - 1): the reference's steps 0 .. K - 1."""
+        # (time points, step numbers, values); libcosimpy trims the lists by counting step
+        # numbers 0, so the samples asked for always start at step >= 1
+        _, steps, values = observer.time_series_real_samples(*refs[component, name],
+                                                             from_step=lag, sample_count=n_steps)
+        if len(values) != n_steps or steps[0] != lag:
+            raise ValueError(f"libcosim returned {len(values)} samples of {component}.{name} "
+                             f"from step {steps[0] if steps else None}, expected {n_steps} "
+                             f"from step {lag}")
+        return np.asarray(values, dtype=float)
 
-    channel, controller = index["channel"], index["controller"]
-    power_refs = refs("channel", ["P_r", "P_ideal"])
-    r_hat_refs = refs("controller", ["r_hat[1]", "r_hat[2]", "r_hat[3]"])
-    total = n_steps + CONTROLLER_LAG_STEPS
-    power, r_hat = np.empty((total, 2)), np.empty((total, 3))
-    for i in range(total):          # the values at t_(i+1)
-        if not execution.step(1):
-            raise ValueError(f"libcosim stopped the SSP run at step {i + 1}: "
-                             f"{execution.status()}")
-        power[i] = observer.last_real_values(channel, power_refs)
-        r_hat[i] = observer.last_real_values(controller, r_hat_refs)
-    first = OUTPUT_LAG_STEPS - 1
-    settings = r_hat[CONTROLLER_LAG_STEPS - 1:CONTROLLER_LAG_STEPS - 1 + n_steps]
-    return power[first:first + n_steps, 0], power[first:first + n_steps, 1], settings
+    r_hat = np.column_stack([series("controller", f"r_hat[{i}]", CONTROLLER_LAG_STEPS)
+                             for i in (1, 2, 3)])
+    return (series("channel", "P_r", OUTPUT_LAG_STEPS),
+            series("channel", "P_ideal", OUTPUT_LAG_STEPS), r_hat)
 
 
 class SSPEngine:

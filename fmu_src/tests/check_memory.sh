@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Memory and undefined-behaviour check of the controller FMUs (docs/reliability.md).
+# Memory and undefined-behaviour check of the FMUs: the controller's and the plant's
+# (UETrajectory, Localizer, RISChannel; docs/reliability.md).
 #
 #   fmu_src/tests/check_memory.sh [work folder]      (default: a new temporary folder)
 #
@@ -10,15 +11,17 @@
 #    through quarantining memory callbacks, random calls; also the imm and adaptive modes), the
 #    10^7-step Kalman soak; then a representative fmpy-driven pytest subset against the
 #    sanitizer FMUs, with libasan preloaded into Python (the LUT-format vectors included; the
-#    FMI 3 double-free test, a real use after free, skips itself there);
+#    FMI 3 double-free test, a real use after free, skips itself there), and the plant FMUs'
+#    own tests (tests/plant/test_*_fmu.py: bad inputs, bad tables, FMU states);
 # 3. valgrind memcheck: the harness on the plain build (every leak kind is an error), and a short
-#    fmpy-driven run (cosim-like steps with bad inputs and FMU states).
+#    fmpy-driven run of every FMU (cosim-like steps with bad inputs and FMU states).
 #
 # Exits non-zero on any sanitizer error, any leak or valgrind error in the harness, and any leak
 # or error in the Python runs that comes from the FMU. In the Python runs the host itself
 # (CPython, numpy, lxml, ...) leaks at exit; those records are ignored, never a record whose
 # first frame outside libc, the sanitizer / valgrind runtime and the host's call-back machinery
-# is in RISController.so (lsan_python.supp drops CPython's allocators to keep the log short).
+# is in one of the FMUs' libraries (lsan_python.supp drops CPython's allocators to keep the log
+# short).
 # FMI 2 allocations go through the importer's callbacks: tests/fmu/conftest.py counts them and
 # every test fails if the FMU does not give back all it got. Needs cmake, a C compiler with
 # libasan / libubsan, valgrind, and a Python with the project's test dependencies (python on
@@ -88,7 +91,7 @@ ours_in_lsan_log() {
             if (decided) next
             if ($0 ~ /libsanitizer|libasan|libc\.so|libc-|\/libc\/|libffi|_ctypes|libpython/) next
             decided = 1
-            if ($0 ~ /RISController|fmu_src\//) { ours++; print }
+            if ($0 ~ /RISController|RISChannel|Localizer|UETrajectory|fmu_src\//) { ours++; print }
             next
         }
         inside && /^$/ { inside = 0 }
@@ -108,7 +111,9 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
         "$root/tests/fmu/test_fmu_lut_files.py" \
         "$root/tests/fmu/test_fmu_kalman.py::test_fmu_state_carries_the_whole_filter" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
-        "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps"; then
+        "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps" \
+        "$root/tests/plant/test_channel_fmu.py" "$root/tests/plant/test_localizer_fmu.py" \
+        "$root/tests/plant/test_trajectory_fmu.py"; then
     echo "pytest subset passed (an ASan / UBSan error would have aborted it)"
 else
     fail "pytest subset under the sanitizers"
@@ -140,8 +145,8 @@ rm -rf "$work"/plain/*.valgrind
 PYTHONMALLOC=malloc valgrind --leak-check=full --show-leak-kinds=definite,indirect \
     --num-callers=40 --keep-debuginfo=yes \
     --xml=yes --xml-file="$work/valgrind-python.xml" \
-    "$python" "$here/valgrind_run.py" "$work/plain/RISController_fmi2.fmu" \
-    "$work/plain/RISController_fmi3.fmu" || fail "the fmpy-driven run under valgrind"
+    "$python" "$here/valgrind_run.py" "$work"/plain/{RISController,UETrajectory,Localizer,RISChannel}_fmi{2,3}.fmu \
+    || fail "the fmpy-driven run under valgrind"
 if ! "$python" "$here/valgrind_run.py" --report "$work/valgrind-python.xml"; then
     fail "valgrind errors or leaks from the FMU in the fmpy-driven run"
 fi

@@ -1,14 +1,16 @@
-"""A short fmpy-driven run of the controller FMUs for valgrind (check_memory.sh).
+"""A short fmpy-driven run of the project's FMUs for valgrind (check_memory.sh).
 
-    python valgrind_run.py RISController_fmi2.fmu RISController_fmi3.fmu
+    python valgrind_run.py RISController_fmi2.fmu RISChannel_fmi3.fmu ...
     python valgrind_run.py --report valgrind.xml
 
-The first form drives each FMU like the fmu engine, cosim/engines/fmu.py (set the fix, read r_hat,
-T_A, V and valid, doStep), with bad inputs among the fixes, a wrong doStep, and an FMU state round
-trip. The second reads valgrind's XML report and exits 1 if an error or a leak comes from the FMU:
-its first stack frame outside libc, valgrind's preload and the host's call-back machinery (libffi,
-ctypes, libpython and the anonymous callback trampolines: the FMI 2 memory callbacks run through
-them) is in RISController.so. Records of the Python host itself are counted and ignored.
+The first form drives each FMU: the controller like the fmu engine, cosim/engines/fmu.py (set
+the fix, read r_hat, T_A, V and valid, doStep), with bad inputs among the fixes; a plant FMU
+(UETrajectory, Localizer, RISChannel) with its inputs on a UE path and NaN positions among them;
+each with a wrong doStep and an FMU state round trip. The second reads valgrind's XML report and
+exits 1 if an error or a leak comes from an FMU: its first stack frame outside libc, valgrind's
+preload and the host's call-back machinery (libffi, ctypes, libpython and the anonymous callback
+trampolines: the FMI 2 memory callbacks run through them) is in one of the FMUs' libraries.
+Records of the Python host itself are counted and ignored.
 """
 
 import math
@@ -17,9 +19,11 @@ import xml.etree.ElementTree as ET
 from collections import Counter
 
 
-def run(path):
+OURS = ("RISController", "RISChannel", "Localizer", "UETrajectory")
+
+
+def _start(path):
     from fmpy import extract, read_model_description
-    from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave
     from fmpy.fmi3 import FMU3Slave
 
@@ -28,7 +32,7 @@ def run(path):
     folder = path + ".valgrind"          # kept: valgrind names the frames of the mapped library
     extract(path, folder)
     fmu = (FMU3Slave if fmi3 else FMU2Slave)(guid=md.guid, unzipDirectory=folder,
-                                             modelIdentifier="RISController",
+                                             modelIdentifier=md.coSimulation.modelIdentifier,
                                              instanceName="valgrind")
     fmu.instantiate()
     if fmi3:
@@ -37,18 +41,13 @@ def run(path):
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    set_real = fmu.setFloat64 if fmi3 else fmu.setReal
-    inputs = [22, 8] if fmi3 else [22, 23, 24, 8]
-    outputs = [25, 9, 100] if fmi3 else [25, 26, 27, 9] + list(range(100, 1000))
-    for k in range(80):
-        q = k // 20
-        fix = [10.0 + 2.0 * q, 50.0, -30.0, q * 0.02]
-        if k % 20 == 5:
-            fix[k // 20 % 4] = math.nan           # a bad fix, held for one step
-        set_real(inputs, fix)
-        fmu.getFloat64(outputs, 904) if fmi3 else fmu.getReal(outputs)
-        fmu.getBoolean([36], 1) if fmi3 else fmu.getBoolean([36])
-        fmu.doStep(k * 1e-3, 1e-3)
+    return md, fmi3, fmu
+
+
+def _finish(fmu, fmi3):
+    """A wrong doStep, an FMU state round trip, terminate and free."""
+    from fmpy.fmi1 import FMICallException
+
     try:
         fmu.doStep(5.0, 1e-3)                      # not the current time: an Error
     except FMICallException:
@@ -66,6 +65,74 @@ def run(path):
     # no freeLibrary: the library stays mapped, so valgrind can name its frames at exit
 
 
+# per plant model: its Float64 inputs and outputs as (name, length), FMI 3 arrays
+PLANT_IO = {"UETrajectory": ([], [("p", 3)]),
+            "Localizer": ([("p", 3)], [("y", 3), ("y_time", 1)]),
+            "RISChannel": ([("V", 900), ("r_hat", 3), ("p", 3)],
+                           [("P_r", 1), ("P_ideal", 1), ("loss", 1)])}
+
+
+def _elements(refs, fmi3, variables):
+    """Value references of (name, length) variables: FMI 3 one per array, FMI 2 one per
+    element (p[1], V[1,1], ...)."""
+    if fmi3:
+        return [refs[name] for name, _ in variables]
+    out = []
+    for name, length in variables:
+        if length == 1:
+            out.append(refs[name])
+        elif name == "V":
+            out += [refs[f"V[{m},{n}]"] for m in range(1, 31) for n in range(1, 31)]
+        else:
+            out += [refs[f"{name}[{i}]"] for i in range(1, length + 1)]
+    return out
+
+
+def run_plant(path):
+    """A plant FMU on its defaults: 80 steps of a UE path (NaN positions at two steps)."""
+    md, fmi3, fmu = _start(path)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    inputs, outputs = PLANT_IO[md.coSimulation.modelIdentifier]
+    in_refs, out_refs = _elements(refs, fmi3, inputs), _elements(refs, fmi3, outputs)
+    n_out = sum(length for _, length in outputs)
+    for k in range(80):
+        p = [10.0 + 0.02 * k, 50.0, -30.0]
+        if k in (30, 31):
+            p[k - 30] = math.nan                  # a bad position
+        values = []
+        for name, length in inputs:
+            values += p if name in ("p", "r_hat") else [4.0 + 0.01 * (c % 50)
+                                                        for c in range(length)]
+        if fmi3 and values:
+            fmu.setFloat64(in_refs, values)
+        elif values:
+            fmu.setReal(in_refs, values)
+        fmu.getFloat64(out_refs, n_out) if fmi3 else fmu.getReal(out_refs)
+        fmu.doStep(k * 1e-3, 1e-3)
+    _finish(fmu, fmi3)
+
+
+def run(path):
+    md, fmi3, fmu = _start(path)
+    if md.coSimulation.modelIdentifier != "RISController":
+        fmu.terminate()
+        fmu.freeInstance()
+        return run_plant(path)
+    set_real = fmu.setFloat64 if fmi3 else fmu.setReal
+    inputs = [22, 8] if fmi3 else [22, 23, 24, 8]
+    outputs = [25, 9, 100] if fmi3 else [25, 26, 27, 9] + list(range(100, 1000))
+    for k in range(80):
+        q = k // 20
+        fix = [10.0 + 2.0 * q, 50.0, -30.0, q * 0.02]
+        if k % 20 == 5:
+            fix[k // 20 % 4] = math.nan           # a bad fix, held for one step
+        set_real(inputs, fix)
+        fmu.getFloat64(outputs, 904) if fmi3 else fmu.getReal(outputs)
+        fmu.getBoolean([36], 1) if fmi3 else fmu.getBoolean([36])
+        fmu.doStep(k * 1e-3, 1e-3)
+    _finish(fmu, fmi3)
+
+
 RUNTIME = ("vgpreload", "libc.so", "libc-", "ld-linux", "libffi", "_ctypes", "libpython",
            "/bin/python")
 
@@ -79,7 +146,7 @@ def report(path):
                   for f in error.find("stack").findall("frame")]
         first = next((f for f in frames if f[0] and not any(r in f[0] for r in RUNTIME)),
                      ("", "?"))
-        if "RISController" in first[0]:
+        if any(name in first[0] for name in OURS):
             at = frames.index(first)
             ours.append(f"{kind}: {frames[0][1]} <- ... <- "
                         + " <- ".join(fn for _, fn in frames[at:at + 5]))

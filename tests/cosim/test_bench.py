@@ -13,7 +13,7 @@ from importlib.util import find_spec
 import pytest
 
 from ris_predictive_control.controller.observer import MODE_NUMBERS
-from ris_predictive_control.cosim.bench import BENCH_BINARY, SIZES, table
+from ris_predictive_control.cosim.bench import BENCH_BINARY, CHANNEL_BENCH, SIZES, table
 from ris_predictive_control.cosim.cli import main
 
 REL = 1e-12
@@ -43,7 +43,7 @@ def is_time(value, low, high):
 def test_bench_prints_every_item_once(bench):
     """The top-level keys, the machine, the repeat count and the notes."""
     expected = {"machine", "repeat", "fmu_step", "notes", "fmpy_floor_us", "peer",
-                "ue1_fmu_run_s", "ue1_cli_s", "noise_study"}
+                "ue1_fmu_run_s", "ue1_cli_s", "noise_study", "channel_step"}
     if BENCH_BINARY.exists():
         expected.add("modes")
     assert set(bench) == expected
@@ -52,7 +52,20 @@ def test_bench_prints_every_item_once(bench):
     notes = [] if HAS_PEER else [n for n in bench["notes"] if "pythonfmu not installed" in n]
     if not BENCH_BINARY.exists():
         notes += [n for n in bench["notes"] if "not built: no C timings" in n]
+    if not CHANNEL_BENCH.exists():
+        notes += [n for n in bench["notes"] if "not built: no RISChannel timing" in n]
     assert bench["notes"] == notes
+
+
+@pytest.mark.skipif(not CHANNEL_BENCH.exists(), reason="channel_bench not built")
+def test_bench_times_the_channel_step_from_c(bench):
+    """RISChannel at 30 x 30, both reflection models, and the table line of each."""
+    rows = bench["channel_step"]
+    assert [r["reflection"] for r in rows] == ["ideal", "varactor"]
+    text = table(bench)
+    for r in rows:
+        assert (r["M"], r["N"]) == (30, 30) and is_time(r["c_us"], 0.01, 1e5)
+        assert f"{r['reflection']} reflection, from C" in text and f"{r['c_us']:.1f} us" in text
 
 
 def test_bench_step_rows_are_consistent(bench):
