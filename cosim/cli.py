@@ -130,7 +130,8 @@ def parser():
     sub = p.add_subparsers(dest="command", required=True)
     _run_parser(sub)
     sub.add_parser("scenarios", help="list the shipped scenarios")
-    sub.add_parser("fmu", help="paths, versions and interface of the built controller FMUs")
+    sub.add_parser("fmu", help="paths, versions and interface of the built FMUs (controller, "
+                              "plant)")
     bench = sub.add_parser("bench", help="measure FMU step cost, the peer baseline, run times")
     bench.add_argument("--json", action="store_true", help="print the results as JSON")
     bench.add_argument("--quick", action="store_true", help="short runs (a smoke test)")

@@ -148,6 +148,13 @@ def test_fmu_command_lists_paths_versions_and_interface(capsys):
         assert ("100 -100 0" if name.startswith("r_tx") else "2 6 20 60 200") in row, row
     for name in ("sigma_n", "q_scale", "r_hat_std", "adaptive"):
         assert name in out
+    for model, names in (("UETrajectory", ("trajectory_file", "lead")),
+                         ("Localizer", ("fix_file", "lag", "dropout")),
+                         ("RISChannel", ("P_r", "P_ideal", "loss", "t_d"))):
+        for version in (2, 3):          # the plant FMUs follow, each found or said missing
+            assert f"plant {model}, FMI {version}: " in out
+        if f"{model}_fmi2.fmu" in out:
+            assert all(name in out for name in names)
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
