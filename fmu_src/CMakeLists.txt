@@ -66,8 +66,11 @@ endif()
 
 set(include_dir "${CMAKE_CURRENT_SOURCE_DIR}/include")
 set(common_dir "${CMAKE_CURRENT_SOURCE_DIR}/common")
-set(common_sources ${common_dir}/cosimulation.c ${common_dir}/float64.c)
-set(common_headers ${common_dir}/model.h ${common_dir}/cosimulation.h ${common_dir}/float64.h)
+set(common_sources ${common_dir}/cosimulation.c ${common_dir}/float64.c ${common_dir}/textfile.c
+    ${common_dir}/datafile.c ${common_dir}/parameters.c ${common_dir}/statebytes.c)
+set(common_headers ${common_dir}/model.h ${common_dir}/cosimulation.h ${common_dir}/float64.h
+    ${common_dir}/textfile.h ${common_dir}/datafile.h ${common_dir}/parameters.h
+    ${common_dir}/statebytes.h)
 set(fmi2_headers ${include_dir}/fmi2Functions.h ${include_dir}/fmi2FunctionTypes.h
     ${include_dir}/fmi2TypesPlatform.h)
 set(fmi3_headers ${include_dir}/fmi3Functions.h ${include_dir}/fmi3FunctionTypes.h

@@ -3,6 +3,7 @@
 
 #include "cosimulation.h"
 #include "model.h"
+#include "statebytes.h"
 #include "table.h"
 
 /* The model data's memory (the replay table and the file name): deep copies and
@@ -21,15 +22,8 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
     *dst = *src;
     dst->rows = NULL;
     dst->fix_file = NULL;
-    if (src->rows) {
-        dst->rows = allocateMemory(comp, src->rowCount * TABLE_COLUMNS, sizeof(double));
-        if (!dst->rows) {
-            freeModelData(comp, dst);
-            return Error;
-        }
-        memcpy(dst->rows, src->rows, src->rowCount * TABLE_COLUMNS * sizeof(double));
-    }
-    if (src->fix_file && !(dst->fix_file = duplicateString(comp, src->fix_file))) {
+    if ((src->rows && !(dst->rows = copyDoubles(comp, src->rows, src->rowCount * TABLE_COLUMNS)))
+        || !copyString(comp, &dst->fix_file, src->fix_file)) {
         freeModelData(comp, dst);
         return Error;
     }
@@ -37,11 +31,9 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
 }
 
 void serializeModelData(const ModelData *data, ByteStream *stream) {
-    uint64_t length = data->fix_file ? strlen(data->fix_file) : 0;
     writeBytes(stream, data, sizeof(*data));
     writeBytes(stream, data->rows, data->rowCount * TABLE_COLUMNS * sizeof(double));
-    writeBytes(stream, &length, sizeof(length));
-    writeBytes(stream, data->fix_file, (size_t)length);
+    writeString(stream, data->fix_file);
 }
 
 static bool holdIsPlausible(const FixHold *h) {
@@ -63,33 +55,21 @@ static bool plausible(const ModelData *d) {
 }
 
 Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *stream) {
-    uint64_t length;
-    size_t values;
-
     if (!readBytes(stream, data, sizeof(*data))) {
         return Error;
     }
     data->rows = NULL;
     data->fix_file = NULL;
-    values = data->rowCount * TABLE_COLUMNS;
-    if (!plausible(data) || values > (stream->size - stream->position) / sizeof(double)) {
+    if (!plausible(data)) {
         data->rowCount = 0;
         return Error;
     }
-    if (data->rowCount) {
-        data->rows = allocateMemory(comp, values, sizeof(double));
-        if (!data->rows || !readBytes(stream, data->rows, values * sizeof(double))
-            || !tableIsValid(data->rows, data->rowCount)) {
-            freeModelData(comp, data);
-            return Error;
-        }
-    }
-    if (!readBytes(stream, &length, sizeof(length)) || length > stream->size - stream->position
-        || !(data->fix_file = allocateMemory(comp, (size_t)length + 1, 1))
-        || !readBytes(stream, data->fix_file, (size_t)length)) {
+    if ((data->rowCount
+         && (!readDoubles(comp, stream, &data->rows, data->rowCount * TABLE_COLUMNS)
+             || !tableIsValid(data->rows, data->rowCount)))
+        || !(data->fix_file = readString(comp, stream))) {
         freeModelData(comp, data);
         return Error;
     }
-    data->fix_file[length] = '\0';
     return OK;
 }

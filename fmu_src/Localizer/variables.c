@@ -2,6 +2,7 @@
 
 #include "cosimulation.h"
 #include "float64.h"
+#include "parameters.h"
 
 static const ValueReference float64Arrays[] = {
     vr_T_M, vr_T, vr_sigma_n, vr_dropout, vr_lag, vr_p, vr_y, vr_y_time
@@ -41,12 +42,9 @@ void float64WasSet(ModelInstance *comp, const Float64Variable *var) {
 /* mode is an Enumeration (Integer in FMI 2, Int64 in FMI 3); seed an Integer >= 0 in FMI 2
    and a UInt64 in FMI 3 */
 static bool seedOfThisType(ModelInstance *comp, ValueReference vr, bool asInt64) {
-    bool fmi2 = comp->fmiVersion == FMIVersion2;
-    if (vr == vr_seed && fmi2 != asInt64) {
-        logError(comp, "seed is %s variable in this FMU.", fmi2 ? "an Integer" : "a UInt64");
-        return false;
-    }
-    return true;
+    return uint64OfThisType(comp, vr == vr_seed, asInt64,
+                            "seed is an Integer variable in this FMU.",
+                            "seed is a UInt64 variable in this FMU.");
 }
 
 static Status setSeed(ModelInstance *comp, uint64_t seed) {
@@ -54,8 +52,7 @@ static Status setSeed(ModelInstance *comp, uint64_t seed) {
         return Error;
     }
     comp->modelData.seed = seed;
-    comp->modelData.isConfigured = false;
-    comp->isDirtyValues = true;
+    parameterChanged(comp);
     return OK;
 }
 
@@ -90,16 +87,12 @@ Status setInt64(ModelInstance *comp, ValueReference vr, const int64_t values[], 
         }
         return setSeed(comp, (uint64_t)value);
     }
-    if (!allowedToSet(comp, KindParameter, "mode")) {
-        return Error;
-    }
-    if (value != LocalizerLive && value != LocalizerReplay) {
-        logError(comp, "mode must be 1 (live) or 2 (replay), got %lld.", (long long)value);
+    if (!enumValueAllowed(comp, "mode", value, LocalizerLive, LocalizerReplay,
+                          "1 (live) or 2 (replay)")) {
         return Error;
     }
     comp->modelData.mode = (LocalizerMode)value;
-    comp->modelData.isConfigured = false;
-    comp->isDirtyValues = true;
+    parameterChanged(comp);
     return OK;
 }
 
@@ -140,39 +133,12 @@ Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], s
 
 Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
                  size_t *index) {
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_fix_file) {
-        return unknownReference(comp, "Get String", vr);
-    }
-    values[(*index)++] = comp->modelData.fix_file ? comp->modelData.fix_file : "";
-    return OK;
+    return getStringParameter(comp, vr, vr_fix_file, comp->modelData.fix_file, values, nValues,
+                              index);
 }
 
 Status setString(ModelInstance *comp, ValueReference vr, const char *const values[],
                  size_t nValues, size_t *index) {
-    ModelData *d = &comp->modelData;
-    char *copy;
-
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_fix_file) {
-        return unknownReference(comp, "Set String", vr);
-    }
-    if (!allowedToSet(comp, KindParameter, "fix_file")) {
-        return Error;
-    }
-    copy = duplicateString(comp, values[*index] ? values[*index] : "");
-    if (!copy) {
-        logError(comp, "Out of memory.");
-        return Error;
-    }
-    (*index)++;
-    freeMemory(comp, d->fix_file);
-    d->fix_file = copy;
-    d->isConfigured = false;
-    comp->isDirtyValues = true;
-    return OK;
+    return setStringParameter(comp, vr, vr_fix_file, "fix_file", &comp->modelData.fix_file,
+                              values, nValues, index);
 }

@@ -5,6 +5,7 @@
 #include "beamformer.h"
 #include "constants.h"
 #include "cosimulation.h"
+#include "datafile.h"
 #include "model.h"
 #include "phase.h"
 
@@ -78,41 +79,8 @@ static Status validateParameters(ModelInstance *comp) {
 /* the LUT of lut_file (empty: resources/lut.csv) into a new buffer, after offset doubles and
    with 2 L doubles after it (for Gamma of each bin) */
 static Status loadLut(ModelInstance *comp, size_t offset, double **buffer, size_t *L) {
-    const char *file = comp->modelData.lut_file;
-    char *path = NULL;
-    char message[1024];
-
-    if (!file || !*file) {
-        size_t length;
-        if (!comp->resourcePath) {
-            logError(comp, "lut_file is empty and the importer gave no resource location.");
-            return Error;
-        }
-        length = strlen(comp->resourcePath) + strlen(LUT_FILE_NAME) + 1;
-        path = allocateMemory(comp, length, 1);
-        if (!path) {
-            logError(comp, "Out of memory.");
-            return Error;
-        }
-        snprintf(path, length, "%s%s", comp->resourcePath, LUT_FILE_NAME);
-        file = path;
-    }
-    *buffer = NULL;
-    if (lutRead(file, NULL, 0, L, message, sizeof(message)) == 0) {
-        *buffer = allocateMemory(comp, offset + 3 * *L, sizeof(double));
-        if (!*buffer) {
-            snprintf(message, sizeof(message), "out of memory");
-        } else if (lutRead(file, *buffer + offset, *L, L, message, sizeof(message)) != 0) {
-            freeMemory(comp, *buffer);
-            *buffer = NULL;
-        }
-    }
-    freeMemory(comp, path);
-    if (!*buffer) {
-        logError(comp, "Cannot load the LUT: %s.", message);
-        return Error;
-    }
-    return OK;
+    static const DataFile lut = {"lut_file", LUT_FILE_NAME, "LUT", lutRead, 3};
+    return loadDataFile(comp, &lut, comp->modelData.lut_file, offset, buffer, L);
 }
 
 static void resetRun(ModelInstance *comp) {

@@ -4,6 +4,7 @@
 #include "constants.h"
 #include "cosimulation.h"
 #include "model.h"
+#include "statebytes.h"
 
 /* The model data's memory: one buffer holds the cell centres, the per-cell arrays, the LUT and
    the reflection coefficient of each LUT bin; the input V and the delay line's records have
@@ -64,14 +65,6 @@ void freeModelData(ModelInstance *comp, ModelData *data) {
     attachBuffers(data);
 }
 
-static double *copyDoubles(ModelInstance *comp, const double *src, size_t n) {
-    double *copy = allocateMemory(comp, n, sizeof(double));
-    if (copy) {
-        memcpy(copy, src, n * sizeof(double));
-    }
-    return copy;
-}
-
 Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) {
     *dst = *src;
     dst->buffer = NULL;
@@ -82,7 +75,7 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
     attachBuffers(dst);
     if ((src->buffer && !(dst->buffer = copyDoubles(comp, src->buffer, src->bufferLength)))
         || (src->V && !(dst->V = copyDoubles(comp, src->V, cellCount(src))))
-        || (src->lut_file && !(dst->lut_file = duplicateString(comp, src->lut_file)))
+        || !copyString(comp, &dst->lut_file, src->lut_file)
         || !delayCopy(comp, &dst->delay, &src->delay)) {
         freeModelData(comp, dst);
         return Error;
@@ -95,7 +88,6 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
    oldest first, the LUT file name (its length first) */
 void serializeModelData(const ModelData *data, ByteStream *stream) {
     uint64_t vLength = data->V ? cellCount(data) : 0;
-    uint64_t nameLength = data->lut_file ? strlen(data->lut_file) : 0;
     writeBytes(stream, data, sizeof(*data));
     writeBytes(stream, data->buffer, data->bufferLength * sizeof(double));
     writeBytes(stream, &vLength, sizeof(vLength));
@@ -103,8 +95,7 @@ void serializeModelData(const ModelData *data, ByteStream *stream) {
     for (size_t i = 0; i < data->delay.count; i++) {
         writeBytes(stream, delayRecord(&data->delay, i), data->delay.width * sizeof(double));
     }
-    writeBytes(stream, &nameLength, sizeof(nameLength));
-    writeBytes(stream, data->lut_file, (size_t)nameLength);
+    writeString(stream, data->lut_file);
 }
 
 static bool allFiniteValues(const double *values, size_t n) {
@@ -150,16 +141,8 @@ static bool plausible(const ModelInstance *comp, const ModelData *d) {
                                     && d->bufferLength == bufferLengthFor(d)));
 }
 
-static bool readDoubles(ModelInstance *comp, ByteStream *stream, double **out, size_t n) {
-    if (n > (stream->size - stream->position) / sizeof(double)) {
-        return false;
-    }
-    *out = allocateMemory(comp, n, sizeof(double));
-    return *out && readBytes(stream, *out, n * sizeof(double));
-}
-
 Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *stream) {
-    uint64_t vLength = 0, nameLength = 0;
+    uint64_t vLength = 0;
     size_t records;
 
     if (!readBytes(stream, data, sizeof(*data))) {
@@ -192,14 +175,9 @@ Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *st
     }
     data->delay.capacity = data->delay.count = records;
     attachBuffers(data);
-    if (!fixedPartsFinite(data)
-        || !readBytes(stream, &nameLength, sizeof(nameLength))
-        || nameLength > stream->size - stream->position
-        || !(data->lut_file = allocateMemory(comp, (size_t)nameLength + 1, 1))
-        || !readBytes(stream, data->lut_file, (size_t)nameLength)) {
+    if (!fixedPartsFinite(data) || !(data->lut_file = readString(comp, stream))) {
         freeModelData(comp, data);
         return Error;
     }
-    data->lut_file[nameLength] = '\0';
     return OK;
 }

@@ -3,6 +3,7 @@
 #include "constants.h"
 #include "cosimulation.h"
 #include "float64.h"
+#include "parameters.h"
 
 static const ValueReference float64Arrays[] = {
     vr_p_tx, vr_q, vr_f, vr_t_d, vr_r_tx, vr_ris_normal, vr_ris_axis_m, vr_ris_axis_n, vr_p,
@@ -54,33 +55,19 @@ void float64WasSet(ModelInstance *comp, const Float64Variable *var) {
     }
 }
 
-/* M and N are Integer parameters (fixed to 30) in FMI 2 and UInt64 structural ones in FMI 3 */
+/* the cell array's M and N, as in the controller: Integers fixed to FMI2_M and FMI2_N in
+   FMI 2, UInt64 structural parameters in FMI 3 */
 static bool sizeOfThisType(ModelInstance *comp, ValueReference vr, bool asInt64) {
-    bool fmi2 = comp->fmiVersion == FMIVersion2;
-    if ((vr == vr_M || vr == vr_N) && fmi2 != asInt64) {
-        logError(comp, "M and N are %s variables in this FMU.", fmi2 ? "Integer" : "UInt64");
-        return false;
-    }
-    return true;
+    return uint64OfThisType(comp, vr == vr_M || vr == vr_N, asInt64,
+                            "M and N are Integer variables in this FMU.",
+                            "M and N are UInt64 variables in this FMU.");
 }
 
 static Status setSize(ModelInstance *comp, ValueReference vr, uint64_t value) {
     ModelData *d = &comp->modelData;
-    const char *name = vr == vr_M ? "M" : "N";
-    const int fixed = vr == vr_M ? FMI2_M : FMI2_N;
 
-    if (!allowedToSet(comp, KindStructuralParameter, name)) {
-        return Error;
-    }
-    if (comp->fmiVersion == FMIVersion2 && value != (uint64_t)fixed) {
-        logError(comp, "%s is fixed to %d in the FMI 2 FMU (it has one variable per cell); use "
-                 "the FMI 3 FMU for other sizes (got %llu).", name, fixed,
-                 (unsigned long long)value);
-        return Error;
-    }
-    if (value < 1 || value > MAX_CELLS_PER_AXIS) {
-        logError(comp, "%s must be in 1..%d, got %llu.", name, MAX_CELLS_PER_AXIS,
-                 (unsigned long long)value);
+    if (!sizeValueAllowed(comp, vr == vr_M ? "M" : "N", value, vr == vr_M ? FMI2_M : FMI2_N,
+                          MAX_CELLS_PER_AXIS)) {
         return Error;
     }
     if (value != (vr == vr_M ? d->M : d->N)) {    /* the arrays are laid out for the old size */
@@ -104,12 +91,8 @@ static Status setModel(ModelInstance *comp, ValueReference vr, int64_t value) {
     ModelData *d = &comp->modelData;
     const char *name = vr == vr_power ? "power" : "reflection";
 
-    if (!allowedToSet(comp, KindParameter, name)) {
-        return Error;
-    }
-    if (value != 1 && value != 2) {
-        logError(comp, "%s must be %s, got %lld.", name, vr == vr_power
-                 ? "1 (coherent) or 2 (paper)" : "1 (ideal) or 2 (varactor)", (long long)value);
+    if (!enumValueAllowed(comp, name, value, 1, 2, vr == vr_power ? "1 (coherent) or 2 (paper)"
+                          : "1 (ideal) or 2 (varactor)")) {
         return Error;
     }
     if (vr == vr_power) {
@@ -117,8 +100,7 @@ static Status setModel(ModelInstance *comp, ValueReference vr, int64_t value) {
     } else {
         d->reflection = (ReflectionModel)value;
     }
-    d->isConfigured = false;
-    comp->isDirtyValues = true;
+    parameterChanged(comp);
     return OK;
 }
 
@@ -180,69 +162,23 @@ Status setUInt64(ModelInstance *comp, ValueReference vr, const uint64_t values[]
 
 Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
                  size_t *index) {
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_lut_file) {
-        return unknownReference(comp, "Get String", vr);
-    }
-    values[(*index)++] = comp->modelData.lut_file ? comp->modelData.lut_file : "";
-    return OK;
+    return getStringParameter(comp, vr, vr_lut_file, comp->modelData.lut_file, values, nValues,
+                              index);
 }
 
 Status setString(ModelInstance *comp, ValueReference vr, const char *const values[],
                  size_t nValues, size_t *index) {
-    ModelData *d = &comp->modelData;
-    char *copy;
-
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_lut_file) {
-        return unknownReference(comp, "Set String", vr);
-    }
-    if (!allowedToSet(comp, KindParameter, "lut_file")) {
-        return Error;
-    }
-    copy = duplicateString(comp, values[*index] ? values[*index] : "");
-    if (!copy) {
-        logError(comp, "Out of memory.");
-        return Error;
-    }
-    (*index)++;
-    freeMemory(comp, d->lut_file);
-    d->lut_file = copy;
-    d->isConfigured = false;
-    comp->isDirtyValues = true;
-    return OK;
+    return setStringParameter(comp, vr, vr_lut_file, "lut_file", &comp->modelData.lut_file,
+                              values, nValues, index);
 }
 
 Status getBoolean(ModelInstance *comp, ValueReference vr, bool values[], size_t nValues,
                   size_t *index) {
-    Status status;
-
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_valid) {
-        return unknownReference(comp, "Get Boolean", vr);
-    }
-    status = evaluate(comp);
-    if (status > Warning) {
-        return status;
-    }
-    values[(*index)++] = comp->modelData.valid;
-    return status;
+    return getBooleanOutput(comp, vr, vr_valid, &comp->modelData.valid, values, nValues, index);
 }
 
 Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], size_t nValues,
                   size_t *index) {
     (void)values;
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_valid) {
-        return unknownReference(comp, "Set Boolean", vr);
-    }
-    return allowedToSet(comp, KindOutput, "valid") ? OK : Error;
+    return setBooleanOutput(comp, vr, vr_valid, "valid", nValues, index);
 }

@@ -4,6 +4,7 @@
 #include "constants.h"
 #include "cosimulation.h"
 #include "model.h"
+#include "statebytes.h"
 
 /* The model data's memory: one buffer holds the cell centres, the BS distances, the phases,
    the voltages and the LUT; deep copies and (de)serialization serve the FMU state functions. */
@@ -35,28 +36,19 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
     *dst = *src;
     dst->buffer = NULL;
     dst->lut_file = NULL;
-    if (src->buffer) {
-        dst->buffer = allocateMemory(comp, src->bufferLength, sizeof(double));
-        if (!dst->buffer) {
-            freeModelData(comp, dst);
-            return Error;
-        }
-        memcpy(dst->buffer, src->buffer, src->bufferLength * sizeof(double));
-    }
-    attachBuffers(dst);
-    if (src->lut_file && !(dst->lut_file = duplicateString(comp, src->lut_file))) {
+    if ((src->buffer && !(dst->buffer = copyDoubles(comp, src->buffer, src->bufferLength)))
+        || !copyString(comp, &dst->lut_file, src->lut_file)) {
         freeModelData(comp, dst);
         return Error;
     }
+    attachBuffers(dst);
     return OK;
 }
 
 void serializeModelData(const ModelData *data, ByteStream *stream) {
-    uint64_t length = data->lut_file ? strlen(data->lut_file) : 0;
     writeBytes(stream, data, sizeof(*data));
     writeBytes(stream, data->buffer, data->bufferLength * sizeof(double));
-    writeBytes(stream, &length, sizeof(length));
-    writeBytes(stream, data->lut_file, (size_t)length);
+    writeString(stream, data->lut_file);
 }
 
 /* a serialized ModelData must hold what setters and configure() allow; anything else is
@@ -91,16 +83,13 @@ static bool plausible(const ModelData *d) {
 }
 
 Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *stream) {
-    uint64_t length;
-
     if (!readBytes(stream, data, sizeof(*data))) {
         return Error;
     }
     data->buffer = NULL;
     data->lut_file = NULL;
     if (!plausible(data)
-        || (comp->fmiVersion == FMIVersion2 && (data->M != FMI2_M || data->N != FMI2_N))
-        || data->bufferLength > (stream->size - stream->position) / sizeof(double)) {
+        || (comp->fmiVersion == FMIVersion2 && (data->M != FMI2_M || data->N != FMI2_N))) {
         data->bufferLength = 0;
         attachBuffers(data);
         return Error;
@@ -108,23 +97,15 @@ Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *st
     if (!data->bufferLength) {
         data->isConfigured = false;
     }
-    if (data->bufferLength) {
-        data->buffer = allocateMemory(comp, data->bufferLength, sizeof(double));
-        if (!data->buffer) {
-            data->bufferLength = 0;
-            attachBuffers(data);
-            return Error;
-        }
-        readBytes(stream, data->buffer, data->bufferLength * sizeof(double));
-    }
-    attachBuffers(data);
-    if (!allFinite(data->buffer, data->bufferLength)
-        || !readBytes(stream, &length, sizeof(length)) || length > stream->size - stream->position
-        || !(data->lut_file = allocateMemory(comp, (size_t)length + 1, 1))
-        || !readBytes(stream, data->lut_file, (size_t)length)) {
+    if (data->bufferLength && !readDoubles(comp, stream, &data->buffer, data->bufferLength)) {
         freeModelData(comp, data);
         return Error;
     }
-    data->lut_file[length] = '\0';
+    attachBuffers(data);
+    if (!allFinite(data->buffer, data->bufferLength)
+        || !(data->lut_file = readString(comp, stream))) {
+        freeModelData(comp, data);
+        return Error;
+    }
     return OK;
 }

@@ -3,6 +3,7 @@
 
 #include "cosimulation.h"
 #include "model.h"
+#include "statebytes.h"
 #include "table.h"
 
 /* The model data's memory (the table and the file name): deep copies and (de)serialization
@@ -21,16 +22,8 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
     *dst = *src;
     dst->rows = NULL;
     dst->trajectory_file = NULL;
-    if (src->rows) {
-        dst->rows = allocateMemory(comp, src->rowCount * TABLE_COLUMNS, sizeof(double));
-        if (!dst->rows) {
-            freeModelData(comp, dst);
-            return Error;
-        }
-        memcpy(dst->rows, src->rows, src->rowCount * TABLE_COLUMNS * sizeof(double));
-    }
-    if (src->trajectory_file
-        && !(dst->trajectory_file = duplicateString(comp, src->trajectory_file))) {
+    if ((src->rows && !(dst->rows = copyDoubles(comp, src->rows, src->rowCount * TABLE_COLUMNS)))
+        || !copyString(comp, &dst->trajectory_file, src->trajectory_file)) {
         freeModelData(comp, dst);
         return Error;
     }
@@ -38,11 +31,9 @@ Status copyModelData(ModelInstance *comp, ModelData *dst, const ModelData *src) 
 }
 
 void serializeModelData(const ModelData *data, ByteStream *stream) {
-    uint64_t length = data->trajectory_file ? strlen(data->trajectory_file) : 0;
     writeBytes(stream, data, sizeof(*data));
     writeBytes(stream, data->rows, data->rowCount * TABLE_COLUMNS * sizeof(double));
-    writeBytes(stream, &length, sizeof(length));
-    writeBytes(stream, data->trajectory_file, (size_t)length);
+    writeString(stream, data->trajectory_file);
 }
 
 /* what setters and configure() allow; anything else is a corrupt state */
@@ -54,33 +45,21 @@ static bool plausible(const ModelData *d) {
 }
 
 Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *stream) {
-    uint64_t length;
-    size_t values;
-
     if (!readBytes(stream, data, sizeof(*data))) {
         return Error;
     }
     data->rows = NULL;
     data->trajectory_file = NULL;
-    values = data->rowCount * TABLE_COLUMNS;
-    if (!plausible(data) || values > (stream->size - stream->position) / sizeof(double)) {
+    if (!plausible(data)) {
         data->rowCount = 0;
         return Error;
     }
-    if (data->rowCount) {
-        data->rows = allocateMemory(comp, values, sizeof(double));
-        if (!data->rows || !readBytes(stream, data->rows, values * sizeof(double))
-            || !tableIsValid(data->rows, data->rowCount)) {
-            freeModelData(comp, data);
-            return Error;
-        }
-    }
-    if (!readBytes(stream, &length, sizeof(length)) || length > stream->size - stream->position
-        || !(data->trajectory_file = allocateMemory(comp, (size_t)length + 1, 1))
-        || !readBytes(stream, data->trajectory_file, (size_t)length)) {
+    if ((data->rowCount
+         && (!readDoubles(comp, stream, &data->rows, data->rowCount * TABLE_COLUMNS)
+             || !tableIsValid(data->rows, data->rowCount)))
+        || !(data->trajectory_file = readString(comp, stream))) {
         freeModelData(comp, data);
         return Error;
     }
-    data->trajectory_file[length] = '\0';
     return OK;
 }

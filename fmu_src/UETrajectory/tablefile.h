@@ -5,9 +5,9 @@
 
 #include "model.h"
 
-/* Reads file (NULL or empty: resourceName in the FMU's resources folder; resourceName NULL:
-   an error) into *rows (allocated, TABLE_COLUMNS doubles per row) and *count. An Error naming
-   the parameter and the reader's message if it cannot. */
+/* Reads file (NULL or empty: resourceName in the FMU's resources folder) into *rows
+   (allocated, TABLE_COLUMNS doubles per row) and *count. An Error naming the parameter and the
+   reader's message if it cannot. */
 Status loadTable(ModelInstance *comp, const char *file, const char *resourceName,
                  const char *parameter, double **rows, size_t *count);
 

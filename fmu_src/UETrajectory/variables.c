@@ -2,6 +2,7 @@
 
 #include "cosimulation.h"
 #include "float64.h"
+#include "parameters.h"
 
 static const ValueReference float64Arrays[] = {vr_lead, vr_p};
 
@@ -71,39 +72,13 @@ Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], s
 
 Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
                  size_t *index) {
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_trajectory_file) {
-        return unknownReference(comp, "Get String", vr);
-    }
-    values[(*index)++] = comp->modelData.trajectory_file ? comp->modelData.trajectory_file : "";
-    return OK;
+    return getStringParameter(comp, vr, vr_trajectory_file, comp->modelData.trajectory_file,
+                              values, nValues, index);
 }
 
 Status setString(ModelInstance *comp, ValueReference vr, const char *const values[],
                  size_t nValues, size_t *index) {
     ModelData *d = &comp->modelData;
-    char *copy;
-
-    if (!hasRoom(comp, nValues, *index)) {
-        return Error;
-    }
-    if (vr != vr_trajectory_file) {
-        return unknownReference(comp, "Set String", vr);
-    }
-    if (!allowedToSet(comp, KindParameter, "trajectory_file")) {
-        return Error;
-    }
-    copy = duplicateString(comp, values[*index] ? values[*index] : "");
-    if (!copy) {
-        logError(comp, "Out of memory.");
-        return Error;
-    }
-    (*index)++;
-    freeMemory(comp, d->trajectory_file);
-    d->trajectory_file = copy;
-    d->isConfigured = false;
-    comp->isDirtyValues = true;
-    return OK;
+    return setStringParameter(comp, vr, vr_trajectory_file, "trajectory_file",
+                              &d->trajectory_file, values, nValues, index);
 }

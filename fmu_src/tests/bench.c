@@ -19,6 +19,7 @@
 #include <time.h>
 
 #include "config.h"
+#include "benchutil.h"
 #include "fmi3FunctionTypes.h"
 #include "symbol.h"
 
@@ -38,14 +39,6 @@ static double heapBytes(void) {
 
 #define F(NAME) ((NAME##TYPE *)librarySymbol(library, #NAME))
 
-static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
-                   fmi3String message) {
-    (void)env;
-    if (status != fmi3OK) {
-        fprintf(stderr, "[%s %d] %s\n", category, (int)status, message);
-    }
-}
-
 /* an instance of the given size in Step Mode, its outputs read once if out is given; NULL
    (nothing left allocated) on failure */
 static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[2],
@@ -53,8 +46,8 @@ static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[
     fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode, vrOut[2] = {vr_r_hat, vr_V};
     fmi3Instance instance = F(fmi3InstantiateCoSimulation)(name, INSTANTIATION_TOKEN, uri,
                                                             fmi3False, fmi3False, fmi3False,
-                                                            fmi3False, NULL, 0, NULL, logger,
-                                                            NULL);
+                                                            fmi3False, NULL, 0, NULL,
+                                                            benchLogger, NULL);
     if (!instance) {
         return NULL;
     }
@@ -90,13 +83,8 @@ static double instanceMemory(void *library, const char *uri, const fmi3UInt64 si
     return before < 0.0 || n < MEMORY_INSTANCES ? -1.0 : (after - before) / MEMORY_INSTANCES;
 }
 
-static int compare(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 int main(int argc, char *argv[]) {
-    char path[4096], uri[4096];
+    char uri[4096];
     void *library;
     fmi3Instance instance;
     fmi3UInt64 size[2];
@@ -118,10 +106,7 @@ int main(int argc, char *argv[]) {
     size[0] = strtoull(argv[2], NULL, 10);
     size[1] = strtoull(argv[3], NULL, 10);
     cells = (size_t)(size[0] * size[1]);
-    snprintf(path, sizeof(path), "%s/binaries/x86_64-linux/RISController.so", argv[1]);
-    snprintf(uri, sizeof(uri), "%s/resources/", argv[1]);
-    if (!(library = dlopen(path, RTLD_NOW | RTLD_LOCAL))) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+    if (!(library = benchLoad(argv[1], "RISController", uri))) {
         return 2;
     }
     if (!(instance = setUp(library, uri, size, "bench", NULL, 0, mode))) {
@@ -153,7 +138,7 @@ int main(int argc, char *argv[]) {
                 return 1;
             }
             clock_gettime(CLOCK_MONOTONIC, &s1);
-            dt = (double)(s1.tv_sec - s0.tv_sec) + 1e-9 * (double)(s1.tv_nsec - s0.tv_nsec);
+            dt = benchSeconds(&s0, &s1);
             if (fix == k) {
                 fixTime += dt;
                 fixSteps++;
@@ -163,8 +148,7 @@ int main(int argc, char *argv[]) {
             t = next;
         }
         clock_gettime(CLOCK_MONOTONIC, &end);
-        runs[r] = 1e6 * ((double)(end.tv_sec - start.tv_sec)
-                         + 1e-9 * (double)(end.tv_nsec - start.tv_nsec)) / (double)steps;
+        runs[r] = 1e6 * benchSeconds(&start, &end) / (double)steps;
         fixRuns[r] = fixSteps ? 1e6 * fixTime / (double)fixSteps : 0.0;
         plainRuns[r] = steps > fixSteps ? 1e6 * plainTime / (double)(steps - fixSteps) : 0.0;
     }
@@ -173,9 +157,9 @@ int main(int argc, char *argv[]) {
     for (r = 0; r < repeats; r++) {
         printf("%s%.4f", r ? ", " : "", runs[r]);
     }
-    qsort(runs, (size_t)repeats, sizeof(double), compare);
-    qsort(fixRuns, (size_t)repeats, sizeof(double), compare);
-    qsort(plainRuns, (size_t)repeats, sizeof(double), compare);
+    qsort(runs, (size_t)repeats, sizeof(double), benchCompare);
+    qsort(fixRuns, (size_t)repeats, sizeof(double), benchCompare);
+    qsort(plainRuns, (size_t)repeats, sizeof(double), benchCompare);
     checksum = out[0] + out[3];
     printf("], \"us_per_step\": %.4f, \"us_fix_step\": %.4f, \"us_plain_step\": %.4f, "
            "\"checksum\": %.17g, \"heap_bytes_per_instance\": %.0f}\n", runs[repeats / 2],

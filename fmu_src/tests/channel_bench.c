@@ -15,26 +15,14 @@
 #include <time.h>
 
 #include "config.h"
+#include "benchutil.h"
 #include "fmi3FunctionTypes.h"
 #include "symbol.h"
 
 #define F(NAME) ((NAME##TYPE *)librarySymbol(library, #NAME))
 
-static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
-                   fmi3String message) {
-    (void)env;
-    if (status != fmi3OK) {
-        fprintf(stderr, "[%s %d] %s\n", category, (int)status, message);
-    }
-}
-
-static int compare(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 int main(int argc, char *argv[]) {
-    char path[4096], uri[4096];
+    char uri[4096];
     void *library;
     fmi3Instance instance;
     fmi3UInt64 size[2];
@@ -54,15 +42,12 @@ int main(int argc, char *argv[]) {
     size[0] = strtoull(argv[2], NULL, 10);
     size[1] = strtoull(argv[3], NULL, 10);
     cells = (size_t)(size[0] * size[1]);
-    snprintf(path, sizeof(path), "%s/binaries/x86_64-linux/RISChannel.so", argv[1]);
-    snprintf(uri, sizeof(uri), "%s/resources/", argv[1]);
-    if (!(library = dlopen(path, RTLD_NOW | RTLD_LOCAL))) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+    if (!(library = benchLoad(argv[1], "RISChannel", uri))) {
         return 2;
     }
     instance = F(fmi3InstantiateCoSimulation)("bench", INSTANTIATION_TOKEN, uri, fmi3False,
                                                fmi3False, fmi3False, fmi3False, NULL, 0, NULL,
-                                               logger, NULL);
+                                               benchLogger, NULL);
     if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
         || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
         || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
@@ -96,10 +81,9 @@ int main(int argc, char *argv[]) {
             t = next;
         }
         clock_gettime(CLOCK_MONOTONIC, &end);
-        runs[r] = 1e6 * ((double)(end.tv_sec - start.tv_sec)
-                         + 1e-9 * (double)(end.tv_nsec - start.tv_nsec)) / (double)steps;
+        runs[r] = 1e6 * benchSeconds(&start, &end) / (double)steps;
     }
-    qsort(runs, (size_t)repeats, sizeof(double), compare);
+    qsort(runs, (size_t)repeats, sizeof(double), benchCompare);
     printf("{\"M\": %s, \"N\": %s, \"reflection\": %lld, \"steps\": %ld, \"us_per_step\": %.4f, "
            "\"P_r\": %.17g}\n", argv[2], argv[3], (long long)reflection, steps, runs[repeats / 2],
            out[0]);
