@@ -2,12 +2,10 @@
 blocks (P_r) and the reference engine's ideal benchmark (P_ideal), plus conformance, bad inputs,
 FMU states and independent instances (docs/plant-fmus.md, "RISChannel")."""
 
-import importlib.util
 import os
 import shutil
 import subprocess
-import sys
-from ctypes import CDLL, CFUNCTYPE, POINTER, Structure, c_char_p, c_double, c_int, c_void_p
+from ctypes import CDLL, POINTER, Structure, c_double
 from decimal import Decimal, getcontext
 from pathlib import Path
 from types import SimpleNamespace
@@ -18,7 +16,6 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions)
 from fmpy.fmi3 import FMU3Slave
-from fmpy.validation import validate_fmu
 from scipy.special import beta
 
 from ris_predictive_control.controller.beamformer import phases
@@ -29,7 +26,8 @@ from ris_predictive_control.physics.cell import reflection_coefficient
 from ris_predictive_control.physics.geometry import RISGeometry
 from ris_predictive_control.plant.backscatter import Backscatter, Channel
 from ris_predictive_control.plant.delay import DelayLine, delay_steps
-from ris_predictive_control.plant.fmu import plant_fmu_path
+
+from plant_fmus import Callbacks2, Logger2, assert_conformant, built
 
 VERSIONS = (2, 3)
 T = 1e-3                  # s, the communication step
@@ -38,32 +36,13 @@ POWER = {"coherent": 1, "paper": 2}
 REFLECTION = {"ideal": 1, "varactor": 2}
 FALLBACK_DBM = -300.0     # constants.h: the outputs before any valid input
 
-# the FMI 2 logger is variadic: logger(env, name, status, category, "%s", message)
-Logger2 = CFUNCTYPE(None, c_void_p, c_char_p, c_int, c_char_p, c_char_p, c_char_p)
-
-
-class _Callbacks(Structure):
-    _fields_ = [("logger", Logger2), ("allocateMemory", fmi2CallbackAllocateMemoryTYPE),
-                ("freeMemory", fmi2CallbackFreeMemoryTYPE), ("stepFinished", c_void_p),
-                ("componentEnvironment", c_void_p)]
-
-
-def built(version):
-    try:
-        return plant_fmu_path("RISChannel", version)
-    except FileNotFoundError as exc:
-        if os.environ.get("RIS_REQUIRE_FMUS", "") not in ("", "0"):
-            pytest.fail(f"RIS_REQUIRE_FMUS=1: the FMU is required, not skipped: {exc}")
-        pytest.skip(str(exc))
-
-
 @pytest.fixture(scope="module")
 def unzipped(tmp_path_factory):
     cache = {}
 
     def get(version):
         if version not in cache:
-            path = built(version)
+            path = built("RISChannel", version)
             directory = extract(str(path), str(tmp_path_factory.mktemp(f"channel{version}")))
             cache[version] = SimpleNamespace(path=path, dir=directory,
                                              md=read_model_description(directory))
@@ -90,7 +69,7 @@ class ChannelFMU:
             self.fmu.instantiate(loggingOn=True, logMessage=self._log3)
         else:
             self.blocks = set()
-            self._callbacks = _Callbacks(Logger2(self._log2),
+            self._callbacks = Callbacks2(Logger2(self._log2),
                                          fmi2CallbackAllocateMemoryTYPE(self._allocate),
                                          fmi2CallbackFreeMemoryTYPE(self._free), None, None)
             self.fmu.instantiate(loggingOn=True,
@@ -382,16 +361,7 @@ def test_cell_model_matches_python(cell_library):
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_conformance(unzipped, version):
-    fmu = unzipped(version)
-    assert validate_fmu(str(fmu.path)) == []
-    if importlib.util.find_spec("fmu_manipulation_toolbox") is None:
-        pytest.skip("fmu-manipulation-toolbox is not installed")
-    fmutool = shutil.which("fmutool") or str(Path(sys.executable).parent / "fmutool")
-    result = subprocess.run([fmutool, "-input", str(fmu.path), "-check"], capture_output=True,
-                            text=True, timeout=120)
-    log = result.stdout + result.stderr
-    assert result.returncode == 0, log
-    assert f"compliant with FMI-{version}.0" in log and "No semantic error" in log, log
+    assert_conformant(unzipped(version).path, version)
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -4,7 +4,6 @@ the order or number of draws, the dropout mask, the twin's fixes against plant/l
 its constants against fmu_src/Localizer (noise.h, config.h)."""
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -16,17 +15,10 @@ from ris_predictive_control.plant.localizer import sample_fixes
 from ris_predictive_control.plant.noise import (fix_kept, fix_noise, localizer_fixes, mix,
                                                  noise_and_mask, uniform, word)
 
+from plant_fmus import c_defines
+
 SOURCE = Path(__file__).parents[2] / "fmu_src" / "Localizer"
 DRAWS = 10**5
-
-
-def c_defines(path):
-    out = {}
-    for line in path.read_text().splitlines():
-        m = re.match(r"#define\s+(\w+)\s+(\S+)", line)
-        if m:
-            out[m.group(1)] = m.group(2)
-    return out
 
 
 def c_number(text):

@@ -14,6 +14,8 @@ from ris_predictive_control.physics.constants import MAX_COORDINATE
 from ris_predictive_control.plant import tables
 from ris_predictive_control.plant.tables import position_at, read_table, write_table
 
+from plant_fmus import c_defines
+
 REPO = Path(__file__).parents[2]
 VECTORS = REPO / "tests" / "vectors" / "tables"
 TABLE_H = REPO / "fmu_src" / "UETrajectory" / "table.h"
@@ -38,15 +40,6 @@ def reason(message, path):
     assert message.startswith(str(path)), message
     rest = message[len(str(path)):]
     return rest[2:] if rest.startswith((", ", ": ")) else rest
-
-
-def c_defines(path):
-    out = {}
-    for line in path.read_text().splitlines():
-        m = re.match(r"#define\s+(\w+)\s+(\S+)", line)
-        if m:
-            out[m.group(1)] = m.group(2)
-    return out
 
 
 def test_every_vector_is_described_and_every_description_has_its_file():

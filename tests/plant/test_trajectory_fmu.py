@@ -5,106 +5,38 @@ shared bad tables (the C reader's message equals read_table's); FMU states; two 
 fmpy's and fmutool's checks. Skipped when the plant FMUs are not built (failed with
 RIS_REQUIRE_FMUS=1)."""
 
-import importlib.util
-import os
-import shutil
 import subprocess
 import sys
-from ctypes import CFUNCTYPE, Structure, c_char_p, c_int, c_void_p
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions)
-from fmpy.fmi3 import FMU3Slave
-from fmpy.validation import validate_fmu
 
-from ris_predictive_control.plant.fmu import plant_fmu_path
 from ris_predictive_control.plant.motion import PositionSource
 from ris_predictive_control.plant.tables import position_at, read_table, write_table
 
-REPO = Path(__file__).parents[2]
+from plant_fmus import (REPO, TABLE_VECTORS, TOL, VERSIONS, PlantInstance, T, assert_conformant,
+                        extractor, instances)
+
 SHIPPED = REPO / "plant" / "data" / "trajectory_ue1.csv"
-VECTORS = REPO / "tests" / "vectors" / "tables"
-VERSIONS = (2, 3)
-T = 1e-3
-TOL = 1e-12     # m
-
-# the FMU calls the FMI 2 logger as logger(env, name, status, category, "%s", message)
-Logger2 = CFUNCTYPE(None, c_void_p, c_char_p, c_int, c_char_p, c_char_p, c_char_p)
-
-
-class _Callbacks(Structure):
-    _fields_ = [("logger", Logger2), ("allocateMemory", fmi2CallbackAllocateMemoryTYPE),
-                ("freeMemory", fmi2CallbackFreeMemoryTYPE), ("stepFinished", c_void_p),
-                ("componentEnvironment", c_void_p)]
+VECTORS = TABLE_VECTORS
 
 
 @pytest.fixture(scope="session")
 def unzipped(tmp_path_factory):
-    """version -> (folder, model description) of the extracted UETrajectory FMU."""
-    cache = {}
-
-    def get(version):
-        if version not in cache:
-            try:
-                path = plant_fmu_path("UETrajectory", version)
-            except FileNotFoundError as exc:
-                if os.environ.get("RIS_REQUIRE_FMUS", "") not in ("", "0"):
-                    pytest.fail(f"RIS_REQUIRE_FMUS=1: {exc}")
-                pytest.skip(str(exc))
-            folder = extract(str(path), str(tmp_path_factory.mktemp(f"traj{version}")))
-            cache[version] = (path, folder, read_model_description(folder))
-        return cache[version]
-    return get
+    """version -> (path, folder, model description) of the extracted UETrajectory FMU."""
+    return extractor(tmp_path_factory, "UETrajectory", "traj")
 
 
-class Trajectory:
+class Trajectory(PlantInstance):
     """One UETrajectory instance driven through fmpy; log messages in ``messages``."""
 
     def __init__(self, unzipped, version, name="ue", start_time=0.0, initialize=True, **params):
-        _, folder, md = unzipped(version)
-        self.fmi3 = version == 3
-        self.messages = []
-        cls = FMU3Slave if self.fmi3 else FMU2Slave
-        self.fmu = cls(guid=md.guid, unzipDirectory=folder, modelIdentifier="UETrajectory",
-                       instanceName=name)
-        self.vars = {v.name: v.valueReference for v in md.modelVariables}
-        if self.fmi3:
-            self.fmu.instantiate(loggingOn=True, logMessage=self._log3)
-        else:
-            self._callbacks = _Callbacks(Logger2(self._log2),
-                                         fmi2CallbackAllocateMemoryTYPE(calloc),
-                                         fmi2CallbackFreeMemoryTYPE(free), None, None)
-            self.fmu.instantiate(loggingOn=True,
-                                 callbacks=fmi2CallbackFunctions.from_buffer(self._callbacks))
+        super().__init__(unzipped, version, "UETrajectory", name)
         self.p_refs = [self.vars["p"]] if self.fmi3 else [self.vars[f"p[{i}]"] for i in (1, 2, 3)]
         if initialize:
             self.initialize(start_time, **params)
-
-    def _log3(self, env, status, category, message):
-        self.messages.append((status, message.decode()))
-
-    def _log2(self, env, name, status, category, fmt, message):
-        self.messages.append((status, (message if fmt == b"%s" else fmt).decode()))
-
-    def warnings(self):
-        return [m for s, m in self.messages if s == 1]
-
-    def errors(self):
-        return [m for s, m in self.messages if s >= 3]
-
-    def initialize(self, start_time=0.0, **params):
-        if self.fmi3:
-            self.fmu.enterInitializationMode(startTime=start_time)
-        else:
-            self.fmu.setupExperiment(startTime=start_time)
-            self.fmu.enterInitializationMode()
-        self.set(**params)
-        self.fmu.exitInitializationMode()
 
     def set(self, lead=None, trajectory_file=None):
         if lead is not None:
@@ -129,20 +61,11 @@ class Trajectory:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         return out
 
-    def free(self):
-        self.fmu.freeInstance()
 
 
 @pytest.fixture
 def trajectory(unzipped):
-    made = []
-
-    def make(version, **kwargs):
-        made.append(Trajectory(unzipped, version, **kwargs))
-        return made[-1]
-    yield make
-    for item in made:
-        item.free()
+    yield from instances(Trajectory, unzipped)
 
 
 def test_shipped_table_is_ue1_realization_0(tmp_path, unzipped):
@@ -275,13 +198,4 @@ def test_two_instances_are_independent(trajectory, tmp_path, version):
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_fmpy_validate_and_fmutool_check(unzipped, version):
-    path = unzipped(version)[0]
-    assert validate_fmu(str(path)) == []
-    if importlib.util.find_spec("fmu_manipulation_toolbox") is None:
-        pytest.skip("fmu-manipulation-toolbox is not installed")
-    fmutool = shutil.which("fmutool") or str(Path(sys.executable).parent / "fmutool")
-    result = subprocess.run([fmutool, "-input", str(path), "-check"], capture_output=True,
-                            text=True, timeout=120)
-    log = result.stdout + result.stderr
-    assert result.returncode == 0, log
-    assert f"compliant with FMI-{version}.0" in log and "No semantic error" in log, log
+    assert_conformant(unzipped(version)[0], version)
