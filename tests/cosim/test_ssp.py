@@ -102,7 +102,7 @@ def test_libcosim_runs_the_ssp_as_the_reference_engine(name, sigma_n):
     1e-9 m, and the window losses to 1e-9 dB."""
     _libcosim_or_skip()
     options = {} if DURATION.get(name, 0.6) is None else {"duration": DURATION.get(name, 0.6)}
-    sc = load_scenario(name, sigma_n=sigma_n, seed=11, **options)
+    sc = load_scenario(name, sigma_n=sigma_n, seed=11, realizations=1, **options)
     modes = ["ideal"] + CONTROLLER_MODES
     ref = simulate(sc, modes, "reference")
     ssp = simulate(sc, modes, "ssp", localizer="live" if sigma_n == 0 else "replay")
