@@ -110,10 +110,11 @@ def test_libcosim_runs_the_ssp_as_the_reference_engine(name, sigma_n):
         np.testing.assert_allclose(ssp.power_dbm[m], ref.power_dbm[m], rtol=0, atol=P_TOL,
                                    err_msg=m)
         np.testing.assert_allclose(ssp.r_hat[m], ref.r_hat[m], rtol=0, atol=1e-9, err_msg=m)
-        for window, loss in ref.losses_db[m].items():
+    for m, losses in ref.losses_db.items():
+        for window, loss in losses.items():
             assert ssp.losses_db[m][window] == pytest.approx(loss, abs=P_TOL), (m, window)
-    # the comparison can fail: the settings differ from the ideal's
-    assert np.abs(ssp.power_dbm["naive"] - ssp.power_dbm["ideal"]).max() > 0.1
+    # the comparison can fail: the stale settings lose far more than the tolerance
+    assert np.abs(ssp.power_dbm["naive"] - ssp.power_dbm["ideal"]).max() > 1e3 * P_TOL
 
 
 def _twin_draw(scenario, seeds):
