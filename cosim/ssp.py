@@ -60,14 +60,19 @@ def timing(cfg):
     {"lag": s, "t_d_hat": s, "horizon": s, "t_d": s}. ValueError for options it cannot map."""
     T = cfg.T
     step_ns(T)
-    needs = {"t_d": (cfg.t_d, 2), "t_d_hat": (cfg.t_d_hat, CONTROLLER_LAG_STEPS),
-             "T_M": (cfg.T_M, CONTROLLER_LAG_STEPS + 1)}
-    for name, (value, steps) in needs.items():
+    needs = {"t_d": (cfg.t_d, CHANNEL_DELAY_STEPS + 1,
+                     "the channel's delay line gets t_d - T and needs at least one step"),
+             "t_d_hat": (cfg.t_d_hat, CONTROLLER_LAG_STEPS,
+                         "the controller sees the fixes two steps late and gets t_d_hat - 2 T"),
+             "T_M": (cfg.T_M, CONTROLLER_LAG_STEPS + 1,
+                     "the controller would see the second fix before the first setting "
+                     "reached the channel")}
+    for name, (value, steps, why) in needs.items():
         if value < steps * T * (1 - 1e-9):
             raise ValueError(
                 f"the SSP export needs {name} >= {steps} T = {steps * T:g} s, got {value:g} s: "
                 f"a co-simulation master moves each value one step along a connection, and "
-                f"the loop uses {steps} of them (docs/ssp.md, 'Timing')")
+                f"{why} (docs/ssp.md, 'Timing')")
     return {"lag": LOCALIZER_LAG_STEPS * T,
             "t_d_hat": cfg.t_d_hat - CONTROLLER_LAG_STEPS * T,
             "horizon": cfg.horizon + CONTROLLER_LAG_STEPS * T,
