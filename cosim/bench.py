@@ -34,11 +34,11 @@ from ..plant.fmu import plant_fmu_path
 from .engines.fmu import ControllerFMU
 from .run import simulate
 from .scenarios import load_scenario
+from .ssp import REFLECTION_NUMBERS
 
 SIZES = ((10, 10), (30, 30), (100, 100))
 BENCH_BINARY = Path(__file__).parent / "native" / "fmu_bench"
 CHANNEL_BENCH = Path(__file__).parent / "native" / "channel_bench"
-REFLECTION_NUMBERS = {"ideal": 1, "varactor": 2}       # RISChannel's reflection parameter
 PEER_SOURCE = Path(__file__).parent / "peer" / "ris_controller_py.py"
 PEER_SIZE_LINE = "SIZE = 30"   # in PEER_SOURCE; replaced to build the peer for each size
 

@@ -29,11 +29,12 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ..controller.fmu import FMI2_M, FMI2_N, fmu_path
-from ..controller.kalman import KALMAN_MODES, OPTION_NAMES, current_options
+from ..controller.kalman import KALMAN_MODES, current_options
 from ..controller.lut import PhaseLUT
 from ..controller.observer import MODE_NUMBERS
 from ..plant.fmu import plant_fmu_path
 from ..plant.tables import write_table
+from .engines.fmu import check_fmu_ladders, kalman_parameters
 
 LOCALIZER_LAG_STEPS = 1     # trajectory -> localizer
 CONTROLLER_LAG_STEPS = 2    # trajectory -> localizer -> controller
@@ -93,22 +94,19 @@ def check_exportable(cfg, mode, localizer):
     if localizer == "live" and cfg.jitter:
         raise ValueError("the Localizer FMU has no timing jitter: use the replay localizer, "
                          "which plays the run's own fixes")
-    ladder = current_options()
-    if mode == "adaptive" and (len(ladder.cv_ladder), len(ladder.ca_ladder)) != (5, 5):
-        raise ValueError("the controller FMU's adaptive bank has ladders of 5 filters each")
+    if mode == "adaptive":
+        check_fmu_ladders(current_options(), "use another engine than ssp")
     timing(cfg)
 
 
 def parameters(cfg, mode, localizer, seed):
     """Every component's parameter values (name -> value) for the run ``cfg``."""
     tm = timing(cfg)
-    kalman = current_options()
     controller = {"mode": MODE_NUMBERS[mode], "t_d_hat": tm["t_d_hat"], "T_M": cfg.T_M,
                   "f": cfg.frequency, "horizon": tm["horizon"], "sigma_n": cfg.sigma_n}
     controller.update(_vector("r_tx", cfg.r_tx))
     if mode in KALMAN_MODES:
-        for name in OPTION_NAMES:
-            value = getattr(kalman, name)
+        for name, value in kalman_parameters(current_options()).items():
             controller.update(_vector(name, value) if np.ndim(value) else {name: value})
     channel = {"f": cfg.frequency, "p_tx": cfg.p_tx, "q": cfg.q, "t_d": tm["t_d"],
                "power": POWER_NUMBERS[cfg.power], "reflection": REFLECTION_NUMBERS[cfg.reflection]}
@@ -204,10 +202,18 @@ def system_xml(name, values, stop_time):
         "</ssd:SystemStructureDescription>", ""])
 
 
+def custom_lut(lut):
+    """``lut`` if it is not the shipped table (the FMUs' own resources/lut.csv), else None."""
+    if lut is None or np.array_equal(lut.voltages, PhaseLUT.default().voltages):
+        return None
+    return lut
+
+
 def write_system(folder, scenario, mode, t, p, fix_t, fix_y, localizer="replay", seed=0,
                  lut=None):
     """The loop of one realization (t, p, fix_t, fix_y of :func:`~.realization.draw`) as an
-    unpacked SSP in ``folder`` (created); returns the ``.ssd`` path."""
+    unpacked SSP in ``folder`` (created); returns the ``.ssd`` path. ``lut``: a table to ship in
+    the controller and channel FMUs (:func:`custom_lut`), None for their own."""
     cfg = scenario.config
     check_exportable(cfg, mode, localizer)
     folder = Path(folder)
@@ -218,7 +224,7 @@ def write_system(folder, scenario, mode, t, p, fix_t, fix_y, localizer="replay",
         write_table(scratch / "trajectory.csv", t, p)
         write_table(scratch / "fixes.csv", fix_t, fix_y)
         luts = {}
-        if lut is not None and not np.array_equal(lut.voltages, PhaseLUT.default().voltages):
+        if lut is not None:
             lut.save(scratch / "lut.csv", "the run's LUT")
             luts = {"lut.csv": scratch / "lut.csv"}
         _with_resources(plant_fmu_path("UETrajectory", 2), resources / "trajectory.fmu",

@@ -270,6 +270,31 @@ class FMUController(Block):
         self.set_output("V", V)
 
 
+FMU_LADDER = 5      # the controller FMU's adaptive bank: 5 CV and 5 CA filters (kalman.h)
+
+
+def _ladders_fit(options):
+    return len(options.cv_ladder) == len(options.ca_ladder) == FMU_LADDER
+
+
+def check_fmu_ladders(options, remedy):
+    """ValueError when the Kalman options' ladders do not fit the FMU's adaptive bank."""
+    if not _ladders_fit(options):
+        raise ValueError(f"the controller FMU's adaptive bank has ladders of {FMU_LADDER} filters "
+                         f"each; the Kalman options have {len(options.cv_ladder)} and "
+                         f"{len(options.ca_ladder)}: {remedy}")
+
+
+def kalman_parameters(options):
+    """The Kalman options as controller FMU parameters (name -> value); the ladders only where
+    they fit the FMU's bank (only the adaptive mode uses them, and it is refused otherwise)."""
+    values = {name: getattr(options, name) for name in OPTION_NAMES}
+    if not _ladders_fit(options):
+        values.pop("cv_ladder")
+        values.pop("ca_ladder")
+    return values
+
+
 def mode_numbers(var):
     """Mode name -> number of a controller FMU's ``mode`` variable: the items of the FMI 3
     enumeration, or the numbers in the FMI 2 Integer's [min, max] (FMI 2 importers such as
@@ -313,22 +338,15 @@ class FMUEngine:
         self.extra = {"fmi": fmi_version, "engines": {
             m: "fmu" if m in offered else "python" for m in modes if m != "ideal"}}
         self.kalman = current_options()      # the Kalman options in force when the run starts
-        ladder = len(self.kalman.cv_ladder), len(self.kalman.ca_ladder)
-        if "adaptive" in modes and self.extra["engines"]["adaptive"] == "fmu" and ladder != (5, 5):
-            raise ValueError(f"the controller FMU's adaptive bank has ladders of 5 filters each; "
-                             f"the Kalman options have {ladder[0]} and {ladder[1]}: use the "
-                             f"reference or batch engine")
+        if "adaptive" in modes and self.extra["engines"]["adaptive"] == "fmu":
+            check_fmu_ladders(self.kalman, "use the reference or batch engine")
 
     def _kalman_parameters(self):
         """sigma_n and the Kalman options of the run (an FMU without the Kalman modes has none
         of these parameters; its naive, OPS and OPA do not need them)."""
         if "sigma_n" not in {v.name for v in self.model.modelVariables}:
             return {}
-        options = {name: getattr(self.kalman, name) for name in OPTION_NAMES}
-        if len(self.kalman.cv_ladder) != 5 or len(self.kalman.ca_ladder) != 5:
-            options.pop("cv_ladder")
-            options.pop("ca_ladder")
-        return {"sigma_n": self.scenario.config.sigma_n, **options}
+        return {"sigma_n": self.scenario.config.sigma_n, **kalman_parameters(self.kalman)}
 
     def realizations(self):
         """Yield (r, :class:`Realization`) for every realization, in order."""

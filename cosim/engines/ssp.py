@@ -17,8 +17,8 @@ import numpy as np
 
 from ...plant.noise import localizer_fixes
 from ..realization import Realization, draw, realization_seeds
-from ..ssp import (CONTROLLER_LAG_STEPS, OUTPUT_LAG_STEPS, check_exportable, step_ns,
-                   write_system)
+from ..ssp import (CONTROLLER_LAG_STEPS, OUTPUT_LAG_STEPS, check_exportable, custom_lut,
+                   step_ns, write_system)
 
 
 def _libcosim():
@@ -94,7 +94,8 @@ class SSPEngine:
     name = "ssp"
 
     def __init__(self, scenario, modes, lut, localizer="replay"):
-        self.scenario, self.modes, self.lut, self.localizer = scenario, modes, lut, localizer
+        self.scenario, self.modes, self.localizer = scenario, modes, localizer
+        self.lut = custom_lut(lut)       # decided once: the shipped table stays in the FMUs
         self.controller_modes = [m for m in modes if m != "ideal"]
         if not self.controller_modes:
             raise ValueError("the ssp engine runs the controller: give at least one mode "
