@@ -112,12 +112,9 @@ def run_plant(path):
     _finish(fmu, fmi3)
 
 
-def run(path):
-    md, fmi3, fmu = _start(path)
-    if md.coSimulation.modelIdentifier != "RISController":
-        fmu.terminate()
-        fmu.freeInstance()
-        return run_plant(path)
+def run_controller(path):
+    """The controller like the fmu engine: 80 steps of fixes, a bad one among them."""
+    _, fmi3, fmu = _start(path)
     set_real = fmu.setFloat64 if fmi3 else fmu.setReal
     inputs = [22, 8] if fmi3 else [22, 23, 24, 8]
     outputs = [25, 9, 100] if fmi3 else [25, 26, 27, 9] + list(range(100, 1000))
@@ -163,6 +160,8 @@ def report(path):
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--report"]:
         sys.exit(report(sys.argv[2]))
+    from fmpy import read_model_description
     for fmu_file in sys.argv[1:]:
-        run(fmu_file)
+        model = read_model_description(fmu_file).coSimulation.modelIdentifier
+        (run_controller if model == "RISController" else run_plant)(fmu_file)
     print("valgrind_run: done")
