@@ -3,14 +3,16 @@
 Same model and results as the reference engine (losses equal to 1e-9 dB, tested), organised
 for throughput:
 
-* the true-UE channel term a_kc = sqrt(G_t G_r sigma) exp(-j k0 path) / (|r^t| |r^r|) (or the
-  paper model's weight times exp(-2 j k0 path)) is computed once per trajectory and shared by
-  every scheme and realisation;
+* the true-UE channel terms (the weight sqrt(G_t G_r sigma) / (|r^t| |r^r|), or the paper
+  model's G_t G_r sigma / (|r^t| |r^r|)^2, with the distance |p - c| or the phasor
+  exp(-j k0 path)) are computed once per trajectory in C and shared by every scheme and
+  realisation;
 * ``ideal`` is evaluated once per trajectory;
 * every scheme's settings go through a compiled C kernel (``fmu_src/kernels/batch.c``,
-  multi-versioned for AVX2 / AVX-512) that computes the phases in the reference's order and
-  sums the field over the cells; a setting held from the previous step (``naive`` between
-  fixes) costs only the sum;
+  multi-versioned for AVX2 / AVX-512). Varactor reflection needs the LUT bin of each phase, so
+  the kernel computes the phases in the reference's order; ideal reflection needs only
+  exp(j k (|r - c| - |p - c|)) per cell, the BS distance cancelling; a setting held from the
+  previous step (``naive`` between fixes) keeps its phases or distances;
 * realisations run on a thread pool (the kernel releases the GIL).
 """
 
@@ -25,28 +27,40 @@ from pathlib import Path
 import numpy as np
 
 from ...physics.checks import check_count
+from ...physics import constants as k
 from ...physics.constants import MOD_LIMIT
 from ...plant.backscatter import dbm
 from ...plant.delay import delay_steps, delayed_index
 from ..realization import Realization, check_path, draw, realization_seeds
-from .reference import CACHE_CELLS, CHUNK_CELLS, Plant, predicted_positions
+from .reference import CACHE_CELLS, Plant, predicted_positions
 
 KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
 _BLOCK = 8          # realizations whose settings share one pass over the channel terms
 _P = ctypes.POINTER(ctypes.c_double)
+SINCOS_LIMIT = 2.0**23 * np.pi / 2    # rad: the kernel's sine-cosine reduction holds below this
+_LONG, _INT, _DOUBLE = ctypes.c_long, ctypes.c_int, ctypes.c_double
+_SIGNATURES = {
+    "risBatchFieldSums": [_LONG, _LONG, _LONG, _P, _P, _P, _P, _DOUBLE, _P, _P, _P, _INT, _LONG,
+                          _P, _P, _P, _P, _P],
+    "risBatchIdealSums": [_LONG, _LONG, _LONG, _P, _P, _P, _DOUBLE, _P, _P, _P, _P, _P, _P],
+    "risChannelTerms": [_LONG, _LONG, _P, _P, _P, _P, _P, _P, _P, _P, _DOUBLE, _P, _INT, _P, _P,
+                        _P, _P],
+}
 
 
 def _kernel():
+    """The kernel's functions by name (ctypes; each call releases the GIL)."""
     try:
         lib = ctypes.CDLL(str(KERNEL_FILE))
     except OSError as exc:
         raise FileNotFoundError(f"batch kernel {KERNEL_FILE} not found or not loadable ({exc}); "
                                 "build it with `pip install .`") from None
-    f = lib.risBatchFieldSums
-    f.restype = None
-    f.argtypes = [ctypes.c_long, ctypes.c_long, ctypes.c_long, _P, _P, _P, _P, ctypes.c_double,
-                  _P, _P, _P, ctypes.c_int, ctypes.c_long, _P, _P, _P, _P, _P]
-    return f
+    functions = {}
+    for name, argtypes in _SIGNATURES.items():
+        f = getattr(lib, name)
+        f.restype, f.argtypes = None, argtypes
+        functions[name] = f
+    return functions
 
 
 def _ptr(a):
@@ -54,11 +68,12 @@ def _ptr(a):
 
 
 class _Trajectory:
-    """Per-trajectory quantities: a_kc (split in real and imaginary parts, shared read-only
-    through :func:`_channel_terms`) and the ideal sums."""
+    """Per-trajectory quantities: the channel terms (shared read-only through
+    :func:`_channel_terms`: the weight and distance per step and cell under ideal reflection,
+    the phasor's real and imaginary parts under varactor reflection) and the ideal sums."""
 
     def __init__(self, plant, p, keep=False):
-        self.a_re, self.a_im = _channel_terms(plant, p, keep)
+        self.terms = _channel_terms(plant, p, keep)
         self.ideal = plant.sums(self, p[None])[0]
 
 
@@ -68,40 +83,34 @@ _TERMS_LOCK = threading.Lock()
 
 
 def _channel_terms(plant, p, keep):
-    """a_kc of the true positions p (K, 3). With ``keep`` (a deterministic path) they are kept
-    for the next call, so a study that sweeps sigma_n, t_d or the schemes over one path computes
-    them once (read-only arrays; they depend on p, the RIS, r_tx, q and the power model; at most
-    _TERMS_KEEP paths of up to CACHE_CELLS values each are kept)."""
+    """The channel terms of the true positions p (K, 3): (weight, distance) under ideal
+    reflection, (a_re, a_im) under varactor reflection, each (K, C). With ``keep`` (a
+    deterministic path) they are kept for the next call, so a study that sweeps sigma_n, t_d or
+    the schemes over one path computes them once (read-only arrays; they depend on p, the RIS,
+    r_tx, q, the power and reflection models; at most _TERMS_KEEP paths of up to CACHE_CELLS
+    values each are kept)."""
     cfg = plant.cfg
     p = np.ascontiguousarray(p, dtype=float)
     K, C = len(p), plant.geometry.size
     keep = keep and K * C <= CACHE_CELLS
     if keep:
         key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
-               cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power)
+               cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power,
+               cfg.reflection)
         with _TERMS_LOCK:
             if key in _TERMS_CACHE:
                 _TERMS_CACHE.move_to_end(key)
                 return _TERMS_CACHE[key]
-    ch = plant.channel
-    a_re, a_im = np.empty((K, C)), np.empty((K, C))
-    step = max(1, CHUNK_CELLS // C)
-    for k0 in range(0, K, step):
-        s = slice(k0, k0 + step)
-        terms = ch.terms(p[s])
-        if cfg.power == "coherent":
-            a = terms["amp"] * np.exp(-1j * terms["path"])
-        else:
-            a = terms["weight"] * np.exp(-2j * terms["path"])
-        a_re[s], a_im[s] = a.real, a.imag
+    terms = plant.channel_terms(p)
     if not keep:
-        return a_re, a_im
-    a_re.flags.writeable = a_im.flags.writeable = False
+        return terms
+    for a in terms:
+        a.flags.writeable = False
     with _TERMS_LOCK:
-        _TERMS_CACHE[key] = (a_re, a_im)
+        _TERMS_CACHE[key] = terms
         while len(_TERMS_CACHE) > _TERMS_KEEP:
             _TERMS_CACHE.popitem(last=False)
-    return a_re, a_im
+    return terms
 
 
 class _KernelPlant(Plant):
@@ -117,21 +126,56 @@ class _KernelPlant(Plant):
         self.g_im = None if gamma is None else np.ascontiguousarray(gamma.imag)
         self.squared = cfg.power == "paper"
         self.extent = float(np.linalg.norm(cells, axis=1).max())
+        ch, g = self.channel, self.geometry
+        self.gt_cos2 = np.ascontiguousarray(ch._g_t_cos2)
+        self.sin_t = np.ascontiguousarray(ch._sin_t)
+        self.normal = np.ascontiguousarray(ch.normal, dtype=float)
+        # the factors of Channel.terms, computed as it computes them
+        self.scales = np.array([g.k0 * g.period / 2,
+                                4 * k.PI * g.period ** 4 / g.wavelength ** 2, k.G_R_DIPOLE])
+        self.k = (2.0 if self.squared else 1.0) * g.k0     # phase per metre of the cell sums
         self.kernel = _kernel()
+
+    def _check_reach(self, r, what):
+        """ValueError when positions r put a cell's phase beyond the kernel's exact range."""
+        top = np.abs(r).max() if r.size else 0.0
+        reach = self.k * (self.dt.max() + top * np.sqrt(3) + self.extent)
+        if not reach < min(MOD_LIMIT, SINCOS_LIMIT):
+            raise ValueError(f"{what} up to {top:.3g} m are beyond the batch kernel's phase "
+                             "range; use the reference engine")
+
+    def channel_terms(self, p):
+        """The true-UE terms of positions p (K, 3), in C (kernel ``risChannelTerms``): (weight,
+        distance) for ideal reflection, (a_re, a_im) = weight exp(-j k path) for varactor."""
+        self._check_reach(p, "true positions")
+        K, C = len(p), self.geometry.size
+        w, dist = np.empty((K, C)), np.empty((K, C))
+        a_re, a_im = (None, None) if self.g_re is None else (np.empty((K, C)), np.empty((K, C)))
+        self.kernel["risChannelTerms"](
+            K, C, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt), _ptr(self.gt_cos2),
+            _ptr(self.sin_t), _ptr(self.normal), _ptr(self.scales), self.geometry.k0, _ptr(p),
+            int(self.squared), _ptr(w), _ptr(dist), _ptr(a_re), _ptr(a_im))
+        return (w, dist) if a_re is None else (a_re, a_im)
 
     def sums(self, traj, r):
         """sum_c a_kc g_kc for settings computed for r (S, K, 3) -> complex (S, K) (kernel)."""
         r = np.ascontiguousarray(r, dtype=float)
-        reach = self.geometry.k0 * (self.dt.max() + np.abs(r).max() * np.sqrt(3) + self.extent)
-        if not reach < MOD_LIMIT:
-            raise ValueError(f"predicted positions up to {np.abs(r).max():.3g} m are beyond the "
-                             "batch kernel's phase range; use the reference engine")
-        S, K, C = r.shape[0], traj.a_re.shape[0], traj.a_re.shape[1]
-        out_re, out_im, work = np.empty((S, K)), np.empty((S, K)), np.empty((1 + 2 * S) * C)
-        self.kernel(K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt),
-                    self.geometry.k0, _ptr(r), _ptr(traj.a_re), _ptr(traj.a_im),
-                    int(self.squared), self.lut.bins, _ptr(self.g_re), _ptr(self.g_im), _ptr(work),
-                    _ptr(out_re), _ptr(out_im))
+        self._check_reach(r, "predicted positions")
+        first, second = traj.terms
+        S, (K, C) = r.shape[0], first.shape
+        out_re, out_im = np.empty((S, K)), np.empty((S, K))
+        if self.g_re is None:
+            work = np.empty((S + 2) * C)
+            self.kernel["risBatchIdealSums"](
+                K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), self.k, _ptr(r),
+                _ptr(first), _ptr(second), _ptr(work), _ptr(out_re), _ptr(out_im))
+        else:
+            work = np.empty((1 + 2 * S) * C)
+            self.kernel["risBatchFieldSums"](
+                K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt),
+                self.geometry.k0, _ptr(r), _ptr(first), _ptr(second), int(self.squared),
+                self.lut.bins, _ptr(self.g_re), _ptr(self.g_im), _ptr(work), _ptr(out_re),
+                _ptr(out_im))
         return out_re + 1j * out_im
 
     def sums_dbm(self, s):
@@ -167,13 +211,13 @@ class BatchEngine:
             real = drawn[r]
             traj = shared if shared is not None else _Trajectory(plant, real.p)
             real.power_dbm["ideal"] = plant.sums_dbm(traj.ideal)
-            for m in modes[1:]:
-                r_eff = real.r_hat[m][applied]
-                if shared is None:
-                    real.power_dbm[m] = plant.sums_dbm(plant.sums(traj, r_eff[None])[0])
-                else:
-                    series.append(r_eff)
-                    keys.append((r, m))
+            own = [real.r_hat[m][applied] for m in modes[1:]]
+            if shared is None:      # this realization's path: its modes share one pass
+                for m, s in zip(modes[1:], plant.sums(traj, np.stack(own)) if own else ()):
+                    real.power_dbm[m] = plant.sums_dbm(s)
+            else:
+                series += own
+                keys += [(r, m) for m in modes[1:]]
         if series:
             for (r, m), s in zip(keys, plant.sums(shared, np.stack(series))):
                 drawn[r].power_dbm[m] = plant.sums_dbm(s)

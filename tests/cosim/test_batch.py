@@ -8,6 +8,7 @@ import pytest
 from ris_predictive_control.cosim.engines import batch
 from ris_predictive_control.cosim.run import simulate
 from ris_predictive_control.physics.constants import MOD_LIMIT
+from ris_predictive_control.physics.geometry import distances
 from ris_predictive_control.cosim.scenarios import load_scenario
 
 CASES = [
@@ -97,3 +98,41 @@ def test_kalman_options_reach_the_batch_threads():
         fast = simulate(sc, modes, "batch", workers=2).losses_db["kf-cv"]["whole"]
     assert fast == pytest.approx(ref, abs=1e-9)
     assert abs(fast - plain) > 1e-3
+
+
+def test_kernel_sincos_of_any_angle_is_accurate():
+    """The ideal sums' sine-cosine (reduction by pi / 2, fused polynomial, quadrant from the
+    bits) against numpy, over small and large angles of either sign and the quadrant edges."""
+    lib = ctypes.CDLL(str(batch.KERNEL_FILE))
+    rng = np.random.default_rng(1)
+    edges = np.arange(-4000, 4000) * (np.pi / 4)
+    x = np.concatenate([rng.uniform(-4, 4, 200000), rng.uniform(-1e6, 1e6, 200000), edges,
+                        np.nextafter(edges, np.inf), [0.0, -0.0, 1e-300]])
+    s, c = np.empty_like(x), np.empty_like(x)
+    ptr = lambda a: a.ctypes.data_as(batch._P)
+    lib.risSinCosArrays(ctypes.c_long(len(x)), ptr(x), ptr(s), ptr(c))
+    assert np.max(np.abs(s - np.sin(x))) < 4.5e-16
+    assert np.max(np.abs(c - np.cos(x))) < 4.5e-16
+
+
+@pytest.mark.parametrize("power, reflection", [("coherent", "ideal"), ("paper", "ideal"),
+                                               ("coherent", "varactor"), ("paper", "varactor")])
+def test_kernel_channel_terms_equal_the_plant_channel(power, reflection):
+    """risChannelTerms against plant.backscatter's Channel.terms: the weights to 1e-13
+    relative, the distances exactly, the phasors to 1e-13 of the weight."""
+    from ris_predictive_control.controller.lut import PhaseLUT
+    sc = load_scenario("ue3", profile="paper-fit", duration=0.3, power=power,
+                       reflection=reflection, M=12, N=10)
+    plant = batch._KernelPlant(sc.config, PhaseLUT.default())
+    _, p = sc.true_positions()
+    p = np.ascontiguousarray(p)
+    terms = plant.channel.terms(p)
+    weight = terms["amp"] if power == "coherent" else terms["weight"]
+    first, second = plant.channel_terms(p)
+    if reflection == "ideal":
+        np.testing.assert_allclose(first, weight, rtol=1e-13, atol=0)
+        np.testing.assert_array_equal(second, distances(plant.geometry.cells, p))
+    else:
+        a = weight * np.exp((-2j if power == "paper" else -1j) * terms["path"])
+        np.testing.assert_allclose(first, a.real, rtol=0, atol=1e-13 * weight.max())
+        np.testing.assert_allclose(second, a.imag, rtol=0, atol=1e-13 * weight.max())
