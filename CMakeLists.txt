@@ -1,6 +1,6 @@
 # Top-level build driven by `pip install .` (scikit-build-core): the FMUs (the controller's
 # into the package folder `controller/fmu`, the plant's into `plant/fmu`), the batch engine's
-# kernel and the C benchmark drivers (into `cosim/native`).
+# kernels (power sums and Kalman predictions) and the C benchmark drivers (into `cosim/native`).
 cmake_minimum_required(VERSION 3.18)
 project(ris_predictive_control C)
 
@@ -11,7 +11,12 @@ endif()
 # Batch power kernel (fmu_src/kernels): -O3 for loop vectorisation with function multi-versioning
 # (AVX2 / AVX-512 clones); -ffp-contract=off keeps phases bit-identical to the reference, and
 # -fno-math-errno / -fno-trapping-math only let sqrt, floor and selects vectorise.
-add_library(ris_batch SHARED fmu_src/kernels/batch.c)
+# predict.c runs whole realisations of the Kalman modes with the controller FMU's own filter
+# sources (compiled here with the FMU's flags, so its results are the FMU's).
+add_library(ris_batch SHARED fmu_src/kernels/batch.c fmu_src/kernels/predict.c
+            fmu_src/RISController/kalman_filter.c fmu_src/RISController/imm.c
+            fmu_src/RISController/adaptive.c fmu_src/RISController/kalman.c
+            fmu_src/RISController/observer.c fmu_src/RISController/predictor.c)
 target_include_directories(ris_batch PRIVATE fmu_src/RISController)
 set_target_properties(ris_batch PROPERTIES C_STANDARD 99 C_VISIBILITY_PRESET hidden PREFIX "lib"
                       OUTPUT_NAME ris_batch)
