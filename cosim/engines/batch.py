@@ -13,6 +13,8 @@ for throughput:
   the kernel computes the phases in the reference's order; ideal reflection needs only
   exp(j k (|r - c| - |p - c|)) per cell, the BS distance cancelling; a setting held from the
   previous step (``naive`` between fixes) keeps its phases or distances;
+* the Kalman modes' predictions run in C with the controller FMU's filters
+  (:mod:`.predictions`);
 * realisations run on a thread pool (the kernel releases the GIL).
 """
 
@@ -22,7 +24,6 @@ import hashlib
 import threading
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import numpy as np
 
@@ -32,9 +33,9 @@ from ...physics.constants import MOD_LIMIT
 from ...plant.backscatter import dbm
 from ...plant.delay import delay_steps, delayed_index
 from ..realization import Realization, check_path, draw, realization_seeds
-from .reference import CACHE_CELLS, Plant, predicted_positions
+from .predictions import KERNEL_FILE, predicted_positions
+from .reference import CACHE_CELLS, Plant
 
-KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
 _BLOCK = 8          # realizations whose settings share one pass over the channel terms
 _P = ctypes.POINTER(ctypes.c_double)
 SINCOS_LIMIT = 2.0**23 * np.pi / 2    # rad: the kernel's sine-cosine reduction holds below this
@@ -58,7 +59,7 @@ def _kernel():
     functions = {}
     for name, argtypes in _SIGNATURES.items():
         f = getattr(lib, name)
-        f.restype, f.argtypes = None, argtypes
+        f.restype, f.argtypes = (_INT if name == "risChannelTerms" else None), argtypes
         functions[name] = f
     return functions
 
@@ -151,10 +152,11 @@ class _KernelPlant(Plant):
         K, C = len(p), self.geometry.size
         w, dist = np.empty((K, C)), np.empty((K, C))
         a_re, a_im = (None, None) if self.g_re is None else (np.empty((K, C)), np.empty((K, C)))
-        self.kernel["risChannelTerms"](
+        if self.kernel["risChannelTerms"](
             K, C, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt), _ptr(self.gt_cos2),
             _ptr(self.sin_t), _ptr(self.normal), _ptr(self.scales), self.geometry.k0, _ptr(p),
-            int(self.squared), _ptr(w), _ptr(dist), _ptr(a_re), _ptr(a_im))
+            int(self.squared), _ptr(w), _ptr(dist), _ptr(a_re), _ptr(a_im)):
+            raise MemoryError("batch kernel: no memory for the channel terms")
         return (w, dist) if a_re is None else (a_re, a_im)
 
     def sums(self, traj, r):

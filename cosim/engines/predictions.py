@@ -37,8 +37,7 @@ from ...physics.checks import check_choice, check_positive
 from ...physics.constants import CA_LADDER, CV_LADDER
 from .fmu import FMU_LADDER, kalman_parameters
 
-# the batch kernel library (batch.py loads it too; not imported from there, as batch.py will
-# import this module)
+# the batch kernel library (batch.py takes its path from here)
 KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
 _P = ctypes.POINTER(ctypes.c_double)
 # risPredictRun's return codes (predict.c) -> what went wrong

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "phase.h"  /* fmu_src/RISController: shared with the FMU beamformer */
@@ -206,7 +207,8 @@ static RIS_INLINE void sinCos(double x, double *s, double *c) {
 
 /* The terms of one position (px, py, pz) into wk, dk (see risChannelTerms). */
 static RIS_INLINE void positionTerms(long C, const double *restrict cx, const double *restrict cy,
-                                     const double *restrict cz, const double *restrict dt,
+                                     const double *restrict cz,
+                                     const double *restrict inv_dt,
                                      const double *restrict gt_cos2,
                                      const double *restrict sin_t, const double normal[3],
                                      const double scales[3], double px, double py, double pz,
@@ -216,18 +218,20 @@ static RIS_INLINE void positionTerms(long C, const double *restrict cx, const do
     long c;
     for (c = 0; c < C; c++) {
         double dx = px - cx[c], dy = py - cy[c], dz = pz - cz[c];
-        double d = sqrt(dx * dx + dy * dy + dz * dz);
-        double cos_rx = dz / d, sin2_rx = 1.0 - cos_rx * cos_rx;
-        double cos_n = fabs(dx * nx + dy * ny + dz * nz) / d;
+        double d = sqrt(dx * dx + dy * dy + dz * dz), inv_d = 1.0 / d;
+        double cos_rx = dz * inv_d, sin2_rx = 1.0 - cos_rx * cos_rx;
+        double cos_n = fabs(dx * nx + dy * ny + dz * nz) * inv_d;
         double sin2_n = 1.0 - cos_n * cos_n, sin_r = sqrt(sin2_n > 0.0 ? sin2_n : 0.0);
-        double x = x_scale * (sin_r - sin_t[c]), s, unused, cd, sinc, g_r, gain, len;
+        double x = x_scale * (sin_r - sin_t[c]), s, unused, cd, num, den, gain, inv_len;
         sinCos(PI / 2 * cos_rx, &unused, &cd);
         sinCos(x, &s, &unused);
-        sinc = x == 0.0 ? 1.0 : s / x;
-        g_r = sin2_rx > 0.0 ? g_r_dipole * (cd * cd) / sin2_rx : 0.0;
-        gain = gt_cos2[c] * g_r * (sigma_scale * (sinc * sinc));
-        len = dt[c] * d;
-        wk[c] = squared ? gain / (len * len) : sqrt(gain) / len;
+        /* G_r sinc^2 = g_r_dipole cos^2(pi/2 cos theta_r) sin^2 x / (sin^2 theta_r x^2): one
+           division (sinc(0) = 1; G_r = 0 along the dipole's axis, as in Channel.terms) */
+        num = cd * cd * (x == 0.0 ? 1.0 : s * s);
+        den = sin2_rx * (x == 0.0 ? 1.0 : x * x);
+        gain = den > 0.0 ? gt_cos2[c] * (g_r_dipole * sigma_scale) * (num / den) : 0.0;
+        inv_len = inv_d * inv_dt[c];
+        wk[c] = squared ? gain * (inv_len * inv_len) : sqrt(gain) * inv_len;
         dk[c] = d;
     }
 }
@@ -238,17 +242,24 @@ static RIS_INLINE void positionTerms(long C, const double *restrict cx, const do
  * (K, C); with a_re non-NULL also the phasor w exp(-j k (|r^t| + |r^r|)), k = k0 (coherent) or
  * 2 k0 (paper), for the varactor sums. The BS side (gt_cos2 = G_t cos^2 theta_t, sin_t,
  * dt = |r^t|) comes from the caller; normal is the RIS normal; scales = (k0 D / 2,
- * 4 pi D^4 / lambda^2, the dipole's gain constant). */
-RIS_CLONES RIS_EXPORT void risChannelTerms(
+ * 4 pi D^4 / lambda^2, the dipole's gain constant). Returns 0, or -1 when out of memory. */
+RIS_CLONES RIS_EXPORT int risChannelTerms(
     long K, long C, const double *cx, const double *cy, const double *cz, const double *dt,
     const double *gt_cos2, const double *sin_t, const double *normal, const double *scales,
     double k0, const double *p, int squared, double *w, double *dist, double *a_re,
     double *a_im) {
     const double k = squared ? 2.0 * k0 : k0;
+    double *inv_dt = malloc((size_t)(C > 0 ? C : 1) * sizeof(double));
     long i, c;
+    if (!inv_dt) {
+        return -1;
+    }
+    for (c = 0; c < C; c++) {
+        inv_dt[c] = 1.0 / dt[c];
+    }
     for (i = 0; i < K; i++) {
         double *wk = w + i * C, *dk = dist + i * C;
-        positionTerms(C, cx, cy, cz, dt, gt_cos2, sin_t, normal, scales, p[3 * i], p[3 * i + 1],
+        positionTerms(C, cx, cy, cz, inv_dt, gt_cos2, sin_t, normal, scales, p[3 * i], p[3 * i + 1],
                       p[3 * i + 2], squared, wk, dk);
         if (a_re) {
             double *re = a_re + i * C, *im = a_im + i * C;
@@ -260,6 +271,8 @@ RIS_CLONES RIS_EXPORT void risChannelTerms(
             }
         }
     }
+    free(inv_dt);
+    return 0;
 }
 
 /* out[s, k] = sum_c a_kc g_skc under ideal reflection, for S series of positions r[s, k]: with
