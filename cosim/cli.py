@@ -136,6 +136,9 @@ def parser():
     bench.add_argument("--json", action="store_true", help="print the results as JSON")
     bench.add_argument("--quick", action="store_true", help="short runs (a smoke test)")
     bench.add_argument("--repeat", type=int, default=5)
+    bench.add_argument("--report", action="store_true",
+                       help="also time `ris-cosim report` from scratch, full and --quick "
+                            "(minutes)")
     _study_parsers(sub)
     return p
 

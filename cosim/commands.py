@@ -125,5 +125,6 @@ def fmu(_args):
 
 def bench(args):
     """``ris-cosim bench``: the benchmarks, as a table or JSON."""
-    results = run_benchmarks(repeat=check_count("--repeat", args.repeat, 1000), quick=args.quick)
+    results = run_benchmarks(repeat=check_count("--repeat", args.repeat, 1000), quick=args.quick,
+                             report=args.report)
     print(json.dumps(results, indent=2) if args.json else table(results))

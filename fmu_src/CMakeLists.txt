@@ -280,6 +280,17 @@ foreach(model RISController UETrajectory Localizer RISChannel)
     endif()
 endforeach()
 
+# FMI 2 benchmark driver of `ris-cosim bench` (any FMI 2 controller FMU: ours and the pythonfmu
+# peer, through the same loop as fmu_bench), installed next to fmu_bench
+if(UNIX)
+    add_executable(fmi2_bench tests/fmi2_bench.c)
+    target_include_directories(fmi2_bench PRIVATE ${include_dir})
+    target_compile_options(fmi2_bench PRIVATE -O2 -Wall -Wextra -Wpedantic -Werror)
+    set_target_properties(fmi2_bench PROPERTIES C_STANDARD 99)
+    target_link_libraries(fmi2_bench PRIVATE ${CMAKE_DL_LIBS} m)
+    install(TARGETS fmi2_bench RUNTIME DESTINATION ris_predictive_control/cosim/native)
+endif()
+
 set(model_dir "${CMAKE_CURRENT_SOURCE_DIR}/RISController")
 if(RIS_FMU_BUILD_TESTS AND UNIX)
     add_executable(fmu_harness tests/harness.c tests/badinputs.c tests/vectors.c)
