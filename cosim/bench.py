@@ -198,7 +198,7 @@ def _embedded_python():
 
 def _fmi2_c_step(unzipdir, model, M, N, steps, repeat, min_s, embed=None):
     """fmi2_bench on an extracted FMI 2 FMU (ours or the peer): its JSON; ``embed`` is
-    (libpython, environment) for the peer. RuntimeError with the driver's last message."""
+    (libpython, environment) for the peer. RuntimeError with what the driver printed."""
     refs = {v.name: v.valueReference for v in model.modelVariables}
     inputs = [refs[name] for name in ("y[1]", "y[2]", "y[3]", "y_time")]
     outputs = [refs[f"r_hat[{i}]"] for i in (1, 2, 3)] + [

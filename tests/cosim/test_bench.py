@@ -299,3 +299,16 @@ def test_fmi2_bench_drives_the_same_steps_as_fmu_bench():
         assert bad.returncode == 2 and "four value references" in bad.stderr
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def test_bench_report_row_with_report(bench):
+    """With --report (minutes, so not run here: its two timings are filled in), row 1 is the
+    full report against the --quick one, met by the full report's own time."""
+    results = dict(bench, report={"full_s": 250.0, "quick_s": 40.0})
+    row = bench_module._targets(results, quick=True)[0]
+    assert (row["value"], row["baseline"], row["note"]) == (250.0, 40.0, None)
+    assert row["ratio"] == pytest.approx(6.25, rel=REL) and row["met"] is True
+    results["report"] = {"full_s": 301.0, "quick_s": 40.0}
+    results["targets"] = bench_module._targets(results, quick=True)
+    assert results["targets"][0]["met"] is False
+    assert "ris-cosim report from scratch: 301 s; --quick: 40 s" in table(results)
