@@ -69,9 +69,8 @@ def _ptr(a):
 
 
 class _Trajectory:
-    """Per-trajectory quantities: the channel terms (shared read-only through
-    :func:`_channel_terms`: the weight and distance per step and cell under ideal reflection,
-    the phasor's real and imaginary parts under varactor reflection) and the ideal sums."""
+    """Per-trajectory quantities: the channel terms (w, dist, a_re, a_im), shared read-only
+    through :func:`_channel_terms`, and the ideal sums."""
 
     def __init__(self, plant, p, keep=False):
         self.terms = _channel_terms(plant, p, keep)
@@ -84,9 +83,9 @@ _TERMS_LOCK = threading.Lock()
 
 
 def _channel_terms(plant, p, keep):
-    """The channel terms of the true positions p (K, 3): (weight, distance) under ideal
-    reflection, (a_re, a_im) under varactor reflection, each (K, C). With ``keep`` (a
-    deterministic path) they are kept for the next call, so a study that sweeps sigma_n, t_d or
+    """The channel terms of the true positions p (K, 3): see :meth:`_KernelPlant.channel_terms`
+    (the phasors only for varactor reflection or a deterministic path, which many realizations
+    share). With ``keep`` (a deterministic path) they are kept for the next call, so a study that sweeps sigma_n, t_d or
     the schemes over one path computes them once (read-only arrays; they depend on p, the RIS,
     r_tx, q, the power and reflection models; at most _TERMS_KEEP paths of up to CACHE_CELLS
     values each are kept)."""
@@ -102,11 +101,12 @@ def _channel_terms(plant, p, keep):
             if key in _TERMS_CACHE:
                 _TERMS_CACHE.move_to_end(key)
                 return _TERMS_CACHE[key]
-    terms = plant.channel_terms(p)
+    terms = plant.channel_terms(p, phasor=keep or plant.g_re is not None)
     if not keep:
         return terms
     for a in terms:
-        a.flags.writeable = False
+        if a is not None:
+            a.flags.writeable = False
     with _TERMS_LOCK:
         _TERMS_CACHE[key] = terms
         while len(_TERMS_CACHE) > _TERMS_KEEP:
@@ -145,39 +145,57 @@ class _KernelPlant(Plant):
             raise ValueError(f"{what} up to {top:.3g} m are beyond the batch kernel's phase "
                              "range; use the reference engine")
 
-    def channel_terms(self, p):
-        """The true-UE terms of positions p (K, 3), in C (kernel ``risChannelTerms``): (weight,
-        distance) for ideal reflection, (a_re, a_im) = weight exp(-j k path) for varactor."""
+    def channel_terms(self, p, phasor):
+        """The true-UE terms of positions p (K, 3), in C (kernel ``risChannelTerms``), each
+        (K, C) or None: (w, dist, a_re, a_im), the weight and the distance |p - c| (for the ideal
+        sums; None under varactor reflection) and, with ``phasor``, a = w exp(-j k path)."""
         self._check_reach(p, "true positions")
         K, C = len(p), self.geometry.size
         w, dist = np.empty((K, C)), np.empty((K, C))
-        a_re, a_im = (None, None) if self.g_re is None else (np.empty((K, C)), np.empty((K, C)))
+        a_re, a_im = (np.empty((K, C)), np.empty((K, C))) if phasor else (None, None)
         if self.kernel["risChannelTerms"](
             K, C, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt), _ptr(self.gt_cos2),
             _ptr(self.sin_t), _ptr(self.normal), _ptr(self.scales), self.geometry.k0, _ptr(p),
             int(self.squared), _ptr(w), _ptr(dist), _ptr(a_re), _ptr(a_im)):
             raise MemoryError("batch kernel: no memory for the channel terms")
-        return (w, dist) if a_re is None else (a_re, a_im)
+        return (None, None, a_re, a_im) if self.g_re is not None else (w, dist, a_re, a_im)
 
     def sums(self, traj, r):
-        """sum_c a_kc g_kc for settings computed for r (S, K, 3) -> complex (S, K) (kernel)."""
+        """sum_c a_kc g_kc for settings computed for r (S, K, 3) -> complex (S, K) (kernel).
+        Under ideal reflection a series whose setting is mostly held (naive between fixes) takes
+        the phasor kernel where the phasors exist: its g is kept while the setting is, so a step
+        costs only the multiply-accumulate."""
         r = np.ascontiguousarray(r, dtype=float)
         self._check_reach(r, "predicted positions")
-        first, second = traj.terms
-        S, (K, C) = r.shape[0], first.shape
-        out_re, out_im = np.empty((S, K)), np.empty((S, K))
-        if self.g_re is None:
-            work = np.empty((S + 2) * C)
-            self.kernel["risBatchIdealSums"](
-                K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), self.k, _ptr(r),
-                _ptr(first), _ptr(second), _ptr(work), _ptr(out_re), _ptr(out_im))
-        else:
-            work = np.empty((1 + 2 * S) * C)
-            self.kernel["risBatchFieldSums"](
-                K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt),
-                self.geometry.k0, _ptr(r), _ptr(first), _ptr(second), int(self.squared),
-                self.lut.bins, _ptr(self.g_re), _ptr(self.g_im), _ptr(work), _ptr(out_re),
-                _ptr(out_im))
+        w, dist, a_re, a_im = traj.terms
+        if w is None:                                       # varactor reflection
+            return self._phasor_sums(r, a_re, a_im)
+        S, K = r.shape[:2]
+        held = np.zeros(S, dtype=bool)
+        if a_re is not None and K > 1:
+            held = np.count_nonzero(np.any(r[:, 1:] != r[:, :-1], axis=2), axis=1) < K / 2
+        out = np.empty((S, K), dtype=complex)
+        if held.any():
+            out[held] = self._phasor_sums(r[held], a_re, a_im)
+        if not held.all():
+            out[~held] = self._ideal_sums(r[~held], w, dist)
+        return out
+
+    def _ideal_sums(self, r, w, dist):
+        S, (K, C) = r.shape[0], w.shape
+        out_re, out_im, work = np.empty((S, K)), np.empty((S, K)), np.empty((S + 2) * C)
+        self.kernel["risBatchIdealSums"](
+            K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), self.k, _ptr(r), _ptr(w),
+            _ptr(dist), _ptr(work), _ptr(out_re), _ptr(out_im))
+        return out_re + 1j * out_im
+
+    def _phasor_sums(self, r, a_re, a_im):
+        S, (K, C) = r.shape[0], a_re.shape
+        out_re, out_im, work = np.empty((S, K)), np.empty((S, K)), np.empty((1 + 2 * S) * C)
+        self.kernel["risBatchFieldSums"](
+            K, C, S, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt), self.geometry.k0,
+            _ptr(r), _ptr(a_re), _ptr(a_im), int(self.squared), self.lut.bins, _ptr(self.g_re),
+            _ptr(self.g_im), _ptr(work), _ptr(out_re), _ptr(out_im))
         return out_re + 1j * out_im
 
     def sums_dbm(self, s):

@@ -72,8 +72,8 @@ def test_channel_terms_are_reused_only_for_the_same_path_and_channel():
                                                                   abs=1e-9)
         sizes.append(len(batch._TERMS_CACHE))
     assert sizes == [1, 1, 2, 2]         # a hit, then two new channels (the oldest dropped)
-    a_re, _ = next(iter(batch._TERMS_CACHE.values()))
-    assert not a_re.flags.writeable
+    kept = [a for a in next(iter(batch._TERMS_CACHE.values())) if a is not None]
+    assert len(kept) == 4 and not any(a.flags.writeable for a in kept)
 
 
 @pytest.mark.parametrize("first, second", [("coherent", "paper"), ("paper", "coherent")])
@@ -128,11 +128,12 @@ def test_kernel_channel_terms_equal_the_plant_channel(power, reflection):
     p = np.ascontiguousarray(p)
     terms = plant.channel.terms(p)
     weight = terms["amp"] if power == "coherent" else terms["weight"]
-    first, second = plant.channel_terms(p)
+    w, dist, a_re, a_im = plant.channel_terms(p, phasor=True)
     if reflection == "ideal":
-        np.testing.assert_allclose(first, weight, rtol=1e-13, atol=0)
-        np.testing.assert_array_equal(second, distances(plant.geometry.cells, p))
+        np.testing.assert_allclose(w, weight, rtol=1e-13, atol=0)
+        np.testing.assert_array_equal(dist, distances(plant.geometry.cells, p))
     else:
-        a = weight * np.exp((-2j if power == "paper" else -1j) * terms["path"])
-        np.testing.assert_allclose(first, a.real, rtol=0, atol=1e-13 * weight.max())
-        np.testing.assert_allclose(second, a.imag, rtol=0, atol=1e-13 * weight.max())
+        assert w is None and dist is None
+    a = weight * np.exp((-2j if power == "paper" else -1j) * terms["path"])
+    np.testing.assert_allclose(a_re, a.real, rtol=0, atol=1e-13 * weight.max())
+    np.testing.assert_allclose(a_im, a.imag, rtol=0, atol=1e-13 * weight.max())
