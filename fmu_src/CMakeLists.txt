@@ -296,3 +296,18 @@ if(RIS_FMU_BUILD_TESTS AND UNIX)
     set_target_properties(kalman_soak PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
     target_link_libraries(kalman_soak PRIVATE m)
 endif()
+
+# The baseline `ris-cosim bench` times the controller FMU against (tests/plain_step.c): its step
+# as a straightforward C loop, -O3 -march=native, with the FMU's LUT parser and geometry for the
+# set-up only. ISO C mode (no C extensions): GCC then contracts nothing into FMAs, so its V are
+# the reference's and can be compared with the FMU's bit for bit.
+if(UNIX AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+    add_executable(plain_step tests/plain_step.c ${model_dir}/lut.c ${model_dir}/geometry.c
+                   ${common_dir}/textfile.c)
+    target_include_directories(plain_step PRIVATE ${include_dir} ${common_dir} ${model_dir})
+    target_compile_options(plain_step PRIVATE -O3 -march=native -Wall -Wextra -Wpedantic -Werror)
+    set_target_properties(plain_step PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                          C_EXTENSIONS OFF)
+    target_link_libraries(plain_step PRIVATE ${CMAKE_DL_LIBS} m)
+    install(TARGETS plain_step RUNTIME DESTINATION ris_predictive_control/cosim/native)
+endif()

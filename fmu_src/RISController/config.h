@@ -73,10 +73,11 @@ typedef struct {
     Prediction prediction;
     bool valid;       /* the outputs are the prediction from the inputs as set */
     bool held;        /* the last prediction was not finite: the outputs are held */
+    uint64_t fallbackCells;  /* cells whose remainder took fmod (risControllerFallbackCells) */
     RisGeometry geometry;
     PhaseLut lut;
     double *distTx, *phi, *V;
-    double *buffer;  /* owns cells, distTx, phi, V and the LUT voltages */
+    double *buffer;  /* owns cells (as planes, cellsToPlanes), distTx, phi, V and the LUT */
     size_t bufferLength;
     bool isConfigured;
 } ModelData;

@@ -1,4 +1,5 @@
 #include <math.h>
+#include <string.h>
 
 #include "constants.h"
 #include "geometry.h"
@@ -66,4 +67,14 @@ void cellDistances(const RisGeometry *geometry, const double point[3], double di
     for (size_t i = 0; i < count; i++) {
         distances[i] = cellDistance(geometry->cells + 3 * i, point);
     }
+}
+
+/* in place, i <= 3 i: cells[i] = x_i never overwrites a coordinate still to be read */
+void cellsToPlanes(double cells[], size_t count, double scratch[]) {
+    for (size_t i = 0; i < count; i++) {
+        scratch[i] = cells[3 * i + 1];
+        scratch[count + i] = cells[3 * i + 2];
+        cells[i] = cells[3 * i];
+    }
+    memcpy(cells + count, scratch, 2 * count * sizeof(double));
 }

@@ -20,5 +20,9 @@ void geometryInit(RisGeometry *geometry, size_t M, size_t N, double frequency,
                   const double axisM[3], const double axisN[3]);
 double cellDistance(const double cell[3], const double point[3]);
 void cellDistances(const RisGeometry *geometry, const double point[3], double distances[]);
+/* The controller keeps its cell centres as three planes, x[0..count), y[0..count) and
+   z[0..count), the same numbers: its cell loop then reads them with plain vector loads, where
+   (x, y, z) per cell costs shuffles. scratch: 2 count doubles. */
+void cellsToPlanes(double cells[], size_t count, double scratch[]);
 
 #endif /* GEOMETRY_H */

@@ -8,19 +8,44 @@
 #include "phase.h"
 #include "textfile.h"
 
-RIS_CLONES static void lutBins(const PhaseLut *lut, const double phi[], int32_t bins[],
-                               size_t count) {
-    risPhaseBins(phi, count, lut->L, bins);
+/* risPhaseBins' numbers (phase.h) without its floor: the value is clamped to [0, L - 1] first
+   (NaN -> 0), and truncating a non-negative number is flooring it */
+RIS_CLONES static void lutBins(const PhaseLut *lut, const double *restrict phi,
+                               int32_t *restrict bins, size_t count) {
+    const double scale = (double)lut->L / TWO_PI, last = (double)(lut->L - 1);
+    for (size_t i = 0; i < count; i++) {
+        double x = (phi[i] + PI) * scale;
+        x = x > 0.0 ? x : 0.0;
+        x = x < last ? x : last;
+        bins[i] = (int32_t)x;
+    }
 }
 
-/* the voltage of each phase: bins with vectors, voltages with scalar loads (phase.h) */
+/* the voltage of each phase: bins with vectors, voltages with scalar loads (phase.h), eight
+   independent ones per iteration */
 void lutVoltages(const PhaseLut *lut, const double phi[], double V[], size_t count) {
+    const double *voltages = lut->voltages;
     int32_t bins[RIS_BIN_BLOCK];
     for (size_t start = 0; start < count; start += RIS_BIN_BLOCK) {
-        size_t n = count - start < RIS_BIN_BLOCK ? count - start : RIS_BIN_BLOCK;
+        size_t n = count - start < RIS_BIN_BLOCK ? count - start : RIS_BIN_BLOCK, i = 0;
+        double *out = V + start;
         lutBins(lut, phi + start, bins, n);
-        for (size_t i = 0; i < n; i++) {
-            V[start + i] = lut->voltages[bins[i]];
+        for (; i + 8 <= n; i += 8) {
+            double v0 = voltages[bins[i]], v1 = voltages[bins[i + 1]];
+            double v2 = voltages[bins[i + 2]], v3 = voltages[bins[i + 3]];
+            double v4 = voltages[bins[i + 4]], v5 = voltages[bins[i + 5]];
+            double v6 = voltages[bins[i + 6]], v7 = voltages[bins[i + 7]];
+            out[i] = v0;
+            out[i + 1] = v1;
+            out[i + 2] = v2;
+            out[i + 3] = v3;
+            out[i + 4] = v4;
+            out[i + 5] = v5;
+            out[i + 6] = v6;
+            out[i + 7] = v7;
+        }
+        for (; i < n; i++) {
+            out[i] = voltages[bins[i]];
         }
     }
 }

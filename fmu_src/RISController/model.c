@@ -104,6 +104,7 @@ Status configure(ModelInstance *comp) {
     attachBuffers(d);
     geometryInit(&d->geometry, (size_t)d->M, (size_t)d->N, d->f, d->ris_axis_m, d->ris_axis_n);
     cellDistances(&d->geometry, d->r_tx, d->distTx);
+    cellsToPlanes(d->geometry.cells, n, d->phi);    /* phi and V: scratch until resetRun */
     resetRun(d);
     d->isConfigured = true;
     comp->isDirtyValues = true;
@@ -195,8 +196,8 @@ static Status computeOutputs(ModelInstance *comp) {
     }
     d->held = false;
     d->prediction = p;
-    beamformerPhases(&d->geometry, d->distTx, d->prediction.r_hat, d->phi);
-    lutVoltages(&d->lut, d->phi, d->V, cellCount(d));
+    d->fallbackCells += beamformerVoltages(&d->geometry, d->distTx, d->prediction.r_hat,
+                                           &d->lut, d->V);
     d->valid = d->screen.inputIsFix && !p.capped;
     if (p.capped && !wasCapped) {
         logWarning(comp, "t = %.17g s: no new fix since y_time = %.17g s; the look-ahead is "
@@ -226,4 +227,24 @@ Status calculateValues(ModelInstance *comp) {
     }
     s = computeOutputs(comp);
     return s > status ? s : status;
+}
+
+#if defined(_WIN32)
+#define DIAGNOSTIC_EXPORT __declspec(dllexport)
+#elif defined(__GNUC__)
+#define DIAGNOSTIC_EXPORT __attribute__((visibility("default")))
+#else
+#define DIAGNOSTIC_EXPORT
+#endif
+
+/* Not part of the FMI API (nor of the model description, so the FMU stays a plain FMI one): a
+   diagnostic that fmu_bench finds with dlsym. The number of cells whose phase remainder took the
+   exact scalar fallback, the C library's fmod (x >= MOD_LIMIT), since the instance was created:
+   the cell loop's other paths are all vectorised. instance: an fmi2Component or fmi3Instance of
+   this FMU. */
+DIAGNOSTIC_EXPORT unsigned long long risControllerFallbackCells(const void *instance);
+
+unsigned long long risControllerFallbackCells(const void *instance) {
+    const ModelInstance *comp = (const ModelInstance *)instance;
+    return comp ? (unsigned long long)comp->modelData.fallbackCells : 0;
 }

@@ -107,5 +107,6 @@ Status deserializeModelData(ModelInstance *comp, ModelData *data, ByteStream *st
         freeModelData(comp, data);
         return Error;
     }
+    estimatorRefresh(&data->estimator);      /* derived data: not taken from the bytes */
     return OK;
 }

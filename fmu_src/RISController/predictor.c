@@ -14,11 +14,31 @@ void estimatorReset(Estimator *e, PredictionMode mode, double T_M, const KalmanO
     }
 }
 
+/* The observer of unit fixes (fix j = 1 on axis j) at the time stamps of the newest fixes: its
+   prediction is the weight of each fix in r_hat (noiseGain). It changes only with a fix, so it
+   is kept rather than rebuilt every step. */
+static void updateUnitObserver(Estimator *e) {
+    const size_t n = e->observer.count < 3 ? e->observer.count : 3;
+    observerReset(&e->unit);
+    for (size_t j = n; j-- > 0;) {
+        double y[3] = {0.0, 0.0, 0.0};
+        y[j] = 1.0;
+        observerUpdate(&e->unit, e->mode, e->T_M, y, e->observer.t[j]);
+    }
+}
+
 void estimatorUpdate(Estimator *e, const double y[3], double t) {
     if (isKalmanMode(e->mode)) {
         kalmanUpdate(&e->kalman, y, t);
     } else {
         observerUpdate(&e->observer, e->mode, e->T_M, y, t);
+        updateUnitObserver(e);
+    }
+}
+
+void estimatorRefresh(Estimator *e) {
+    if (!isKalmanMode(e->mode)) {
+        updateUnitObserver(e);
     }
 }
 
@@ -75,19 +95,10 @@ void positionAfter(const Estimator *e, double dt, double r[3]) {
 }
 
 /* sqrt(sum_j c_j^2) of the prediction r = sum_j c_j y_j dt after the newest fix: the weights are
-   the prediction from unit fixes (fix j = 1 on axis j) at the same time stamps */
+   the prediction from unit fixes (fix j = 1 on axis j) at the same time stamps (e->unit) */
 static double noiseGain(const Estimator *e, double dt) {
-    const size_t n = e->observer.count < 3 ? e->observer.count : 3;
-    Observer unit;
     double c[3];
-
-    observerReset(&unit);
-    for (size_t j = n; j-- > 0;) {
-        double y[3] = {0.0, 0.0, 0.0};
-        y[j] = 1.0;
-        observerUpdate(&unit, e->mode, e->T_M, y, e->observer.t[j]);
-    }
-    extrapolate(&unit, e->mode, dt, c);
+    extrapolate(&e->unit, e->mode, dt, c);
     return sqrt((c[0] * c[0] + c[1] * c[1]) + c[2] * c[2]);
 }
 

@@ -22,11 +22,14 @@ typedef struct {
     double T_M;
     double sigma_n, v_prior;  /* for r_hat_std of naive, OPS and OPA */
     Observer observer;        /* naive, OPS, OPA */
+    Observer unit;            /* OPS, OPA: unit fixes at the observer's times (noiseGain) */
     KalmanPredictor kalman;   /* the Kalman modes */
 } Estimator;
 
 void estimatorReset(Estimator *e, PredictionMode mode, double T_M, const KalmanOptions *options);
 void estimatorUpdate(Estimator *e, const double y[3], double t);
+/* recomputes what the estimator keeps derived from its fixes (after a state was read back) */
+void estimatorRefresh(Estimator *e);
 size_t estimatorCount(const Estimator *e);
 const double *estimatorNewestFix(const Estimator *e);
 double estimatorNewestTime(const Estimator *e);

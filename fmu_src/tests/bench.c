@@ -5,9 +5,14 @@
    One step = set y and y_time (a new fix every 100 steps of 1 ms on a 20 m circle), read r_hat
    and the M x N voltages, doStep; mode is the FMU's mode number (default 3, OPA). Prints one
    JSON object: the median microseconds per step over the repeats, each repeat's value, the
-   medians over the steps that bring a new fix and over those that do not (each step timed on
-   its own), and the heap memory one configured instance holds (glibc's mallinfo2 over
-   MEMORY_INSTANCES instances; -1 where unavailable). */
+   medians over the steps that bring a new fix (each timed on its own) and over those that do
+   not (the rest of the repeat's time: two clock readings in every step would add ~40 ns to
+   it), the heap memory one configured instance holds (glibc's mallinfo2 over MEMORY_INSTANCES
+   instances; -1 where unavailable), "v_hash", a 64-bit FNV-1a hash of the bytes of the last V
+   read (plain_step prints the hash of its last V for the same M N steps repeats), and
+   "fallback_cells": the cells of the timed steps whose phase took the FMU's exact scalar
+   fallback (the C library's fmod), from its diagnostic function risControllerFallbackCells
+   (null where the binary has none), with "fallback_cells_per_step" and "cells". */
 
 #define _POSIX_C_SOURCE 200809L
 
@@ -36,6 +41,27 @@ static double heapBytes(void) {
 #endif
 
 #define MEMORY_INSTANCES 16
+
+typedef unsigned long long FallbackCellsFunction(const void *instance);
+
+/* the FMU's diagnostic count (model.c), NULL where the binary does not have it */
+static FallbackCellsFunction *fallbackCounter(void *library) {
+    void *address = dlsym(library, "risControllerFallbackCells");
+    FallbackCellsFunction *f = NULL;
+    if (address) {
+        memcpy(&f, &address, sizeof(f));
+    }
+    return f;
+}
+
+static unsigned long long fnv1a(const double *v, size_t n) {
+    const unsigned char *p = (const unsigned char *)v;
+    unsigned long long h = 14695981039346656037ULL;
+    for (size_t i = 0; i < n * sizeof(double); i++) {
+        h = (h ^ p[i]) * 1099511628211ULL;
+    }
+    return h;
+}
 
 #define F(NAME) ((NAME##TYPE *)librarySymbol(library, #NAME))
 
@@ -93,6 +119,8 @@ int main(int argc, char *argv[]) {
     fmi3GetFloat64TYPE *get;
     fmi3DoStepTYPE *doStep;
     double in[4], *out, runs[64], fixRuns[64], plainRuns[64], t = 0.0, checksum;
+    FallbackCellsFunction *fallback;
+    unsigned long long fallbackBefore = 0, fallbackCells = 0, hash;
     long steps, repeats, k = 0, r, i;
     fmi3Int64 mode = 3;
     size_t cells;
@@ -117,16 +145,21 @@ int main(int argc, char *argv[]) {
     get = F(fmi3GetFloat64);
     doStep = F(fmi3DoStep);
     out = malloc((cells + 3) * sizeof(double));
+    if ((fallback = fallbackCounter(library))) {
+        fallbackBefore = fallback(instance);
+    }
     for (r = 0; r < repeats; r++) {
         struct timespec start, end, s0, s1;
-        double fixTime = 0.0, plainTime = 0.0;
+        double fixTime = 0.0, total;
         long fixSteps = 0;
         clock_gettime(CLOCK_MONOTONIC, &start);
         for (i = 0; i < steps; i++, k++) {
             fmi3Boolean event, terminate, early;
-            double next = (double)(k + 1) * 1e-3, dt;
+            double next = (double)(k + 1) * 1e-3;
             long fix = k / 100 * 100;
-            clock_gettime(CLOCK_MONOTONIC, &s0);
+            if (fix == k) {
+                clock_gettime(CLOCK_MONOTONIC, &s0);
+            }
             in[3] = (double)fix * 1e-3;
             in[0] = 10.0 + 20.0 * cos(0.5 * in[3]);    /* a 20 m circle at 10 m/s: bounded */
             in[1] = 50.0 + 20.0 * sin(0.5 * in[3]);    /* however long the run */
@@ -137,20 +170,19 @@ int main(int argc, char *argv[]) {
                 fprintf(stderr, "step %ld failed\n", k);
                 return 1;
             }
-            clock_gettime(CLOCK_MONOTONIC, &s1);
-            dt = benchSeconds(&s0, &s1);
             if (fix == k) {
-                fixTime += dt;
+                clock_gettime(CLOCK_MONOTONIC, &s1);
+                fixTime += benchSeconds(&s0, &s1);
                 fixSteps++;
-            } else {
-                plainTime += dt;
             }
             t = next;
         }
         clock_gettime(CLOCK_MONOTONIC, &end);
-        runs[r] = 1e6 * benchSeconds(&start, &end) / (double)steps;
+        total = benchSeconds(&start, &end);
+        runs[r] = 1e6 * total / (double)steps;
         fixRuns[r] = fixSteps ? 1e6 * fixTime / (double)fixSteps : 0.0;
-        plainRuns[r] = steps > fixSteps ? 1e6 * plainTime / (double)(steps - fixSteps) : 0.0;
+        plainRuns[r] = steps > fixSteps ? 1e6 * (total - fixTime) / (double)(steps - fixSteps)
+                                        : 0.0;
     }
     printf("{\"M\": %s, \"N\": %s, \"mode\": %lld, \"steps\": %ld, \"runs_us\": [", argv[2],
            argv[3], (long long)mode, steps);
@@ -161,7 +193,16 @@ int main(int argc, char *argv[]) {
     qsort(fixRuns, (size_t)repeats, sizeof(double), benchCompare);
     qsort(plainRuns, (size_t)repeats, sizeof(double), benchCompare);
     checksum = out[0] + out[3];
-    printf("], \"us_per_step\": %.4f, \"us_fix_step\": %.4f, \"us_plain_step\": %.4f, "
+    hash = fnv1a(out + 3, cells);
+    if (fallback) {
+        fallbackCells = fallback(instance) - fallbackBefore;
+        printf("], \"fallback_cells\": %llu, \"fallback_cells_per_step\": %.6g", fallbackCells,
+               (double)fallbackCells / (double)(steps * repeats));
+    } else {
+        printf("], \"fallback_cells\": null, \"fallback_cells_per_step\": null");
+    }
+    printf(", \"cells\": %zu, \"v_hash\": \"%016llx\"", cells, hash);
+    printf(", \"us_per_step\": %.4f, \"us_fix_step\": %.4f, \"us_plain_step\": %.4f, "
            "\"checksum\": %.17g, \"heap_bytes_per_instance\": %.0f}\n", runs[repeats / 2],
            fixRuns[repeats / 2], plainRuns[repeats / 2], checksum,
            instanceMemory(library, uri, size, out, cells));

@@ -3,6 +3,7 @@ with the same fixes, bit for bit, as docs/fmu.md promises for naive, OPS and OPA
 a_hat, r_hat_std, T_A and every cell's V (``assert_array_equal``: the FMU's phases equal the
 reference's, so no LUT-boundary allowance is needed either)."""
 
+import ctypes
 import math
 from fractions import Fraction
 
@@ -175,3 +176,74 @@ def test_a_phase_just_below_a_multiple_of_two_pi(version, controller, tmp_path, 
     ref = check.reference_run("naive", np.array([0.0]), y[None, :], t, t_d_hat=0.0)
     assert_matches(out, ref, PhaseLUT.load(path), geometry, r_tx)
     assert out["V"][0, 0] == lut.voltages[-1] != lut.voltages[0]
+
+
+def fallback_cells(c):
+    """The FMU's diagnostic count of cells whose remainder took fmod (model.c)."""
+    f = c.fmu.dll.risControllerFallbackCells
+    f.restype, f.argtypes = ctypes.c_ulonglong, [ctypes.c_void_p]
+    return f(c.fmu.component)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_phases_beyond_the_vectorised_remainders_range(version, controller, tmp_path, check):
+    """A UE 228 km away, where x = k0 (|r^t| + |r^r|) + pi crosses MOD_LIMIT = 2^24 rad inside
+    the RIS: the cells at or beyond it take the exact scalar fallback (the C library's fmod) in
+    the same block as vectorised ones, and every V is still the reference's; the FMU counts
+    exactly those cells."""
+    geometry, r_tx = check.reference_geometry(), np.array([100.0, -100.0, 0.0])
+    lut = PhaseLUT(np.linspace(0.5, 11.5, 4096))
+    path = tmp_path / "ramp.csv"
+    lut.save(path)
+    u = np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0)
+    centre = geometry.k0 * path_lengths(geometry, r_tx, 1e5 * u).mean() + PI
+    y = 1e5 * u + (2.0 ** 24 - centre) / geometry.k0 * u     # x ~ 2^24 at the mean cell
+    x = geometry.k0 * path_lengths(geometry, r_tx, y) + PI
+    beyond = int((x >= 2.0 ** 24).sum())
+    assert 0 < beyond < geometry.M * geometry.N
+    t = np.arange(4) * 1e-3
+    c = controller(version, mode="naive", t_d_hat=0.0, lut_file=str(path))
+    before = fallback_cells(c)
+    out = c.run(np.array([0.0]), y[None, :], t)
+    ref = check.reference_run("naive", np.array([0.0]), y[None, :], t, t_d_hat=0.0)
+    assert_matches(out, ref, PhaseLUT.load(path), geometry, r_tx)
+    counted = fallback_cells(c) - before
+    assert counted > 0 and counted % beyond == 0
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("mode", ("ops", "opa"))
+def test_noise_std_kept_with_the_fixes_and_state(version, mode, controller, ue1_run, check):
+    """r_hat_std with sigma_n > 0 (from the unit-fix weights the FMU keeps per fix rather than
+    rebuilds per step) is the reference's at irregular fixes, and the same after the state was
+    serialized and read into a fresh instance (which rebuilds those weights from the fixes)."""
+    t, p = ue1_run
+    t, p = t[:700], p[:700]
+    fix_t, fix_y = sample_fixes(t, p, T_M=0.1, sigma_n=0.1, seed=4, **PATTERNS["irregular"])
+    c = controller(version, mode=mode, sigma_n=0.3)
+    idx = np.searchsorted(fix_t, t, side="right") - 1
+    std = []
+    for k in range(len(t)):
+        if k == 350:
+            saved = c.fmu.getFMUState() if c.fmi3 else c.fmu.getFMUstate()
+            blob = c.fmu.serializeFMUState(saved) if c.fmi3 else c.fmu.serializeFMUstate(saved)
+            (c.fmu.freeFMUState if c.fmi3 else c.fmu.freeFMUstate)(saved)
+        if idx[k] >= 0:
+            c.set_fix(fix_y[idx[k]], fix_t[idx[k]])
+        std.append(c.outputs()["r_hat_std"])
+        c.step(t[k], 1e-3)
+    ref = check.reference_run(mode, fix_t, fix_y, t, sigma_n=0.3)
+    # at some irregular intervals the C gain's last bit differs from the reference's (it did
+    # before the weights were kept, too): equal to 1e-12 here, bit for bit across the state
+    np.testing.assert_allclose(np.array(std), ref["r_hat_std"], rtol=1e-12, atol=0)
+    assert np.all(np.array(std)[idx >= 1] > 0.0)
+    other = controller(version, name="other", mode="naive", initialize=False)
+    state = (other.fmu.deserializeFMUState(blob) if other.fmi3
+             else other.fmu.deSerializeFMUstate(blob))
+    other._prepare_buffers()
+    (other.fmu.setFMUState if other.fmi3 else other.fmu.setFMUstate)(state)
+    for k in range(350, len(t)):
+        other.set_fix(fix_y[idx[k]], fix_t[idx[k]])
+        np.testing.assert_array_equal(other.outputs()["r_hat_std"], std[k])
+        other.step(t[k], 1e-3)
+    (other.fmu.freeFMUState if other.fmi3 else other.fmu.freeFMUstate)(state)
