@@ -69,21 +69,10 @@ static unsigned long long fnv1a(const double *v, size_t n) {
    (nothing left allocated) on failure */
 static fmi3Instance setUp(void *library, const char *uri, const fmi3UInt64 size[2],
                           const char *name, double *out, size_t cells, fmi3Int64 mode) {
-    fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrMode = vr_mode, vrOut[2] = {vr_r_hat, vr_V};
-    fmi3Instance instance = F(fmi3InstantiateCoSimulation)(name, INSTANTIATION_TOKEN, uri,
-                                                            fmi3False, fmi3False, fmi3False,
-                                                            fmi3False, NULL, 0, NULL,
-                                                            benchLogger, NULL);
-    if (!instance) {
-        return NULL;
-    }
-    if (F(fmi3EnterConfigurationMode)(instance) != fmi3OK
-        || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
-        || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
-        || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
-        || F(fmi3SetInt64)(instance, &vrMode, 1, &mode, 1) != fmi3OK
-        || F(fmi3ExitInitializationMode)(instance) != fmi3OK
-        || (out && F(fmi3GetFloat64)(instance, vrOut, 2, out, cells + 3) != fmi3OK)) {
+    fmi3ValueReference vrSize[2] = {vr_M, vr_N}, vrOut[2] = {vr_r_hat, vr_V};
+    fmi3Instance instance = benchInstance(library, uri, name, vrSize, size, vr_mode, mode, NULL,
+                                          NULL);
+    if (instance && out && F(fmi3GetFloat64)(instance, vrOut, 2, out, cells + 3) != fmi3OK) {
         F(fmi3FreeInstance)(instance);
         return NULL;
     }
@@ -156,14 +145,10 @@ int main(int argc, char *argv[]) {
         for (i = 0; i < steps; i++, k++) {
             fmi3Boolean event, terminate, early;
             double next = (double)(k + 1) * 1e-3;
-            long fix = k / 100 * 100;
+            long fix = benchFix(k, in);
             if (fix == k) {
                 clock_gettime(CLOCK_MONOTONIC, &s0);
             }
-            in[3] = (double)fix * 1e-3;
-            in[0] = 10.0 + 20.0 * cos(0.5 * in[3]);    /* a 20 m circle at 10 m/s: bounded */
-            in[1] = 50.0 + 20.0 * sin(0.5 * in[3]);    /* however long the run */
-            in[2] = -30.0;
             if (set(instance, vrIn, 2, in, 4) != fmi3OK || get(instance, vrOut, 2, out, cells + 3)
                 != fmi3OK || doStep(instance, t, next - t, fmi3True, &event, &terminate, &early,
                                     &t) != fmi3OK) {

@@ -45,16 +45,8 @@ int main(int argc, char *argv[]) {
     if (!(library = benchLoad(argv[1], "RISChannel", uri))) {
         return 2;
     }
-    instance = F(fmi3InstantiateCoSimulation)("bench", INSTANTIATION_TOKEN, uri, fmi3False,
-                                               fmi3False, fmi3False, fmi3False, NULL, 0, NULL,
-                                               benchLogger, NULL);
-    if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
-        || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
-        || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
-        || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
-        || F(fmi3SetInt64)(instance, &vrReflection, 1, &reflection, 1) != fmi3OK
-        || F(fmi3SetFloat64)(instance, &vrTd, 1, &td, 1) != fmi3OK
-        || F(fmi3ExitInitializationMode)(instance) != fmi3OK) {
+    if (!(instance = benchInstance(library, uri, "bench", vrSize, size, vrReflection, reflection,
+                                   &vrTd, &td))) {
         fprintf(stderr, "could not set up a %s x %s instance\n", argv[2], argv[3]);
         return 1;
     }

@@ -180,12 +180,9 @@ int main(int argc, char *argv[]) {
         clock_gettime(CLOCK_MONOTONIC, &start);
         for (i = 0; i < n; i++, k++) {
             double next = (double)(k + 1) * 1e-3, dt;
-            long fix = k / 100 * 100;
+            long fix;
             clock_gettime(CLOCK_MONOTONIC, &s0);
-            in[3] = (double)fix * 1e-3;
-            in[0] = 10.0 + 20.0 * cos(0.5 * in[3]);
-            in[1] = 50.0 + 20.0 * sin(0.5 * in[3]);
-            in[2] = -30.0;
+            fix = benchFix(k, in);
             if (set(instance, vrIn, 4, in) != fmi2OK || get(instance, vrOut, nOut, out) != fmi2OK
                 || doStep(instance, t, next - t, fmi2True) != fmi2OK) {
                 fprintf(stderr, "step %ld failed\n", k);

@@ -35,7 +35,7 @@
 #include "symbol.h"
 
 #define CHECK_STEPS 1000
-#define FIX_EVERY 100     /* steps of 1 ms: a fix every T_M */
+#define FIX_EVERY BENCH_FIX_EVERY
 
 #define F(NAME) ((NAME##TYPE *)librarySymbol(library, #NAME))
 
@@ -84,12 +84,12 @@ static void observe(Track *tr, const double y[3], double t) {
 /* the fix fmu_bench sets at step k, and the FMU's time then (fmu_bench steps from t_(k-1) by
    t_k - t_(k-1), and the FMU adds the two) */
 static void inputsAt(long k, double y[3], double *yTime, double *time) {
-    long fix = k / FIX_EVERY * FIX_EVERY;
-    double previous = (double)(k - 1) * 1e-3;
-    *yTime = (double)fix * 1e-3;
-    y[0] = 10.0 + 20.0 * cos(0.5 * *yTime);
-    y[1] = 50.0 + 20.0 * sin(0.5 * *yTime);
-    y[2] = -30.0;
+    double previous = (double)(k - 1) * 1e-3, in[4];
+    benchFix(k, in);
+    y[0] = in[0];
+    y[1] = in[1];
+    y[2] = in[2];
+    *yTime = in[3];
     *time = k == 0 ? 0.0 : previous + ((double)k * 1e-3 - previous);
 }
 
@@ -171,15 +171,8 @@ static long compareWithFmu(const char *folder, const Tables *tb, fmi3UInt64 M, f
     if (!library || !out || !V) {
         return -1;
     }
-    instance = F(fmi3InstantiateCoSimulation)("plain_step", INSTANTIATION_TOKEN, uri, fmi3False,
-                                               fmi3False, fmi3False, fmi3False, NULL, 0, NULL,
-                                               benchLogger, NULL);
-    if (!instance || F(fmi3EnterConfigurationMode)(instance) != fmi3OK
-        || F(fmi3SetUInt64)(instance, vrSize, 2, size, 2) != fmi3OK
-        || F(fmi3ExitConfigurationMode)(instance) != fmi3OK
-        || F(fmi3EnterInitializationMode)(instance, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK
-        || F(fmi3SetInt64)(instance, &vrMode, 1, &mode, 1) != fmi3OK
-        || F(fmi3ExitInitializationMode)(instance) != fmi3OK) {
+    if (!(instance = benchInstance(library, uri, "plain_step", vrSize, size, vrMode, mode, NULL,
+                                   NULL))) {
         return -1;
     }
     for (long k = 0; k < steps; k++) {
