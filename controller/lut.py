@@ -216,6 +216,43 @@ class PhaseLUT:
         return cls.from_curve(v, reflection_coefficient(v, params), bins)
 
     @classmethod
+    def quantised(cls, bits, params=CellParameters(), bins=k.LUT_BINS,
+                  samples=k.LUT_VOLTAGE_SAMPLES, v_min=k.V_MIN, v_max=k.V_MAX):
+        """A table of ``bins`` bins holding only 2^``bits`` voltage states (1- to 4-bit RIS
+        hardware; ``bits=None`` is :meth:`from_cell_model`), docs/physics.md section 3.
+
+        The N = 2^bits target phases are equally spaced, d = min(2 pi / N, S / (N - 1)) apart,
+        and centred on the cell's unwrapped phase span S over [v_min, v_max]: uniform
+        quantisation (2 pi / N apart) where the span allows it, else both span ends with equal
+        steps between them. Each state is the sampled voltage whose phase is nearest to its
+        target; each bin then gets the state whose phase is nearest to the bin centre (wrapped).
+        """
+        if bits is None:
+            return cls.from_cell_model(params, bins, samples, v_min, v_max)
+        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)) \
+                or not 1 <= bits <= k.LUT_MAX_STATE_BITS:
+            raise ValueError(f"bits must be an integer in 1..{k.LUT_MAX_STATE_BITS} or None "
+                             f"(continuous), got {bits!r}")
+        v = np.linspace(v_min, v_max, samples)
+        phase = np.unwrap(np.angle(reflection_coefficient(v, params)))
+        n = 2 ** int(bits)
+        low, high = phase.min(), phase.max()
+        step = min(k.TWO_PI / n, (high - low) / (n - 1))
+        targets = 0.5 * (low + high) + (np.arange(n) - 0.5 * (n - 1)) * step
+        states = v[np.argmin(np.abs(phase[None, :] - targets[:, None]), axis=1)]
+        states = np.unique(states)          # ascending; a flat curve could merge two targets
+        if len(states) < n:
+            raise ValueError(f"the cell model gives only {len(states)} distinct states for "
+                             f"{bits} bits: its phase span is too small")
+        state_phase = np.angle(reflection_coefficient(states, params))
+        return cls(states[_nearest_wrapped(bin_centres(bins), state_phase)])
+
+    @property
+    def states(self):
+        """The distinct voltages of the table, V, ascending."""
+        return np.unique(self.voltages)
+
+    @classmethod
     def default(cls):
         """The shipped table (``controller/data/lut_default.csv``, from the cell model)."""
         return cls.load(DEFAULT_LUT_FILE)

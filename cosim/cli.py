@@ -41,6 +41,19 @@ def _modes(text):
     return modes
 
 
+def _bits(text):
+    """``--bits``: 1..4 or 'continuous' (None); the range is checked again by PhaseLUT."""
+    if text.strip().lower() == "continuous":
+        return None
+    try:
+        bits = int(text)
+    except ValueError:
+        bits = 0
+    if not 1 <= bits <= 4:
+        raise argparse.ArgumentTypeError(f"expected 1, 2, 3, 4 or continuous, got {text!r}")
+    return bits
+
+
 def _run_options(command):
     """The scenario and its run options, shared by ``run`` and ``ssp``."""
     command.add_argument("scenario", help="shipped scenario name (see `ris-cosim scenarios`) or "
@@ -139,6 +152,11 @@ def parser():
     bench.add_argument("--report", action="store_true",
                        help="also time `ris-cosim report` from scratch, full and --quick "
                             "(minutes)")
+    lut = sub.add_parser("lut", help="write a phase-to-voltage LUT file for 1- to 4-bit RIS "
+                                     "hardware or the continuous cell (the FMU's lut_file)")
+    lut.add_argument("--bits", type=_bits, required=True,
+                     help="1..4 (2^B voltage states, docs/physics.md 3) or continuous")
+    lut.add_argument("--out", default="lut.csv", help="LUT file to write (default ./lut.csv)")
     _study_parsers(sub)
     return p
 

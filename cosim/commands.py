@@ -1,5 +1,5 @@
-"""The run commands of ``ris-cosim`` (``run``, ``scenarios``, ``fmu``, ``bench``), one function
-each, called by :mod:`.cli` with the parsed arguments; the study commands are in
+"""The run commands of ``ris-cosim`` (``run``, ``scenarios``, ``fmu``, ``bench``, ``lut``), one
+function each, called by :mod:`.cli` with the parsed arguments; the study commands are in
 :mod:`.study_commands`. Bad user input raises ValueError (one line, exit status 2)."""
 
 import dataclasses
@@ -8,8 +8,11 @@ import sys
 from contextlib import closing
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
+from ..controller.lut import PhaseLUT
+from ..physics.cell import reflection_coefficient
 from ..physics.checks import check_choice, check_count
 from .bench import run_benchmarks, table
 from .files import check_targets, output_folder
@@ -128,3 +131,25 @@ def bench(args):
     results = run_benchmarks(repeat=check_count("--repeat", args.repeat, 1000), quick=args.quick,
                              report=args.report)
     print(json.dumps(results, indent=2) if args.json else table(results))
+
+
+def lut(args):
+    """``ris-cosim lut``: a LUT file of 2^B voltage states (or the continuous table) from the
+    cell model, for the FMU's ``lut_file``; prints the states."""
+    path = Path(args.out)
+    check_targets([path])
+    table = PhaseLUT.quantised(args.bits)
+    kind = "continuous" if args.bits is None else f"{args.bits}-bit"
+    try:
+        table.save(path, f"{kind} table written by `ris-cosim lut` from the SMV1705 cell model "
+                         "(docs/physics.md section 3)")
+    except OSError as exc:
+        raise ValueError(f"cannot write {path}: {exc.strerror or exc}") from None
+    states = table.states
+    print(f"{kind} LUT: {table.bins} bins, {len(states)} distinct voltages")
+    if args.bits is not None:
+        gamma = reflection_coefficient(states)
+        print("  voltage_V   phase_deg   |Gamma|")
+        for v, g in zip(states, gamma):
+            print(f"  {v:9.3f}  {np.degrees(np.angle(g)):10.2f}  {abs(g):8.3f}")
+    print(f"wrote {path}")

@@ -75,6 +75,7 @@ LUT_BINS = 4096                      # uniform phase bins over [-pi, pi)
 LUT_MAX_BINS = 2**24                 # larger tables are rejected (the FMU indexes bins as int32)
 LUT_VOLTAGE_SAMPLES = 12001          # Gamma(V) samples over [V_MIN, V_MAX] used to build it
 LUT_GRID_TOLERANCE = 1e-9            # rad: how far a file's bin centre may sit from the grid
+LUT_MAX_STATE_BITS = 4               # quantised tables: 2^1..2^4 voltage states
 
 # Limits of what the controller accepts (the FMU rejects anything beyond them)
 MAX_CELLS_PER_AXIS = 4096            # M and N

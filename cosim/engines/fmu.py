@@ -18,6 +18,7 @@ several times the controller's own work at 30 x 30. Inputs keep their values bet
 (FMI 2 and 3), so a fix is set only when it changed.
 """
 
+import os
 import shutil
 import sys
 import tempfile
@@ -34,6 +35,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
+from ...controller.lut import PhaseLUT
 from ...controller.kalman import OPTION_NAMES, current_options
 from ...controller.observer import MODE_NUMBERS
 from ...plant.blocks import Block
@@ -117,8 +119,8 @@ class ControllerFMU:
     parameters : dict
         ``mode`` (an item of the FMU's ``mode`` enumeration), ``t_d_hat``, ``T_M`` (s), ``f``
         (Hz), ``r_tx`` (m), ``M``, ``N``, ``horizon``, ``sigma_n`` and the Kalman options
-        (:data:`~ris_predictive_control.controller.kalman.OPTION_NAMES`); only the ones given
-        are set.
+        (:data:`~ris_predictive_control.controller.kalman.OPTION_NAMES`), ``lut_file`` (a
+        path); only the ones given are set.
     name : str
         Instance name.
     log : FMULog, optional
@@ -222,6 +224,8 @@ class ControllerFMU:
                 self._set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
         if "r_tx" in p:
             self._set_real("r_tx", [float(x) for x in p["r_tx"]])
+        if "lut_file" in p:
+            self.fmu.setString([self._vars["lut_file"].valueReference], [str(p["lut_file"])])
 
     def step(self, y, y_time, t, h):
         """One control step: set ``y`` (3,) m and ``y_time`` s, read the setting valid at the
@@ -317,8 +321,8 @@ class FMUEngine:
     Parameters
     ----------
     scenario, modes, lut
-        As every engine; ``lut`` is used only by the ``ideal`` benchmark and by modes an FMU
-        lacks (the FMUs use the LUT they ship).
+        As every engine; a ``lut`` other than the shipped one is written into the extracted FMU
+        and given to each instance as its ``lut_file`` (the FMU reads the same format).
     fmi_version : {2, 3}
     fmu : path, optional
         An FMU file to use instead of the installed one.
@@ -356,6 +360,11 @@ class FMUEngine:
         unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
         try:
             extract(str(self.path), unzipdir)
+            lut_file = {}
+            if not np.array_equal(self.lut.voltages, PhaseLUT.default().voltages):
+                path = os.path.join(unzipdir, "run_lut.csv")
+                self.lut.save(path, "the run's LUT")
+                lut_file = {"lut_file": path}
             for r in range(cfg.realizations):
                 instances = []
 
@@ -365,7 +374,7 @@ class FMUEngine:
                     inst = ControllerFMU(unzipdir, self.model, dict(
                         mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
                         r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon,
-                        **self._kalman_parameters()), name=name, log=log)
+                        **self._kalman_parameters(), **lut_file), name=name, log=log)
                     instances.append(inst)
                     return FMUController(inst, cfg.T, name)
                 try:

@@ -146,3 +146,64 @@ def test_the_file_size_limit(tmp_path):
         f.write(b"\n")
     with pytest.raises(ValueError, match=f"larger than {LUT_MAX_FILE_SIZE} bytes"):
         read_lut(path)
+
+
+def _model_phases():
+    """The cell model's unwrapped phase at the LUT's voltage samples, and its largest step."""
+    v = np.linspace(0, 12, 12001)
+    phase = np.unwrap(np.angle(cell.reflection_coefficient(v)))
+    return v, phase, np.max(np.abs(np.diff(phase)))
+
+
+@pytest.mark.parametrize("bits", [1, 2, 3, 4])
+def test_quantised_table_has_2_to_the_bits_states_equally_spaced(bits):
+    q = PhaseLUT.quantised(bits)
+    assert q.bins == 4096 and len(q.states) == 2**bits
+    v, phase, sample_step = _model_phases()
+    n = 2**bits
+    span = phase.max() - phase.min()
+    step = min(2 * np.pi / n, span / (n - 1))
+    got = np.interp(q.states, v, phase)     # the states are samples: their unwrapped phases
+    # each state is within half a sample step of its target: spacing within one sample step
+    assert np.max(np.abs(np.diff(got) - step)) <= sample_step
+    assert abs(0.5 * (got[0] + got[-1]) - 0.5 * (phase.min() + phase.max())) <= sample_step
+    if bits == 1:                  # the 265 deg span holds two states pi apart ...
+        assert abs(got[1] - got[0] - np.pi) <= sample_step
+    else:                          # ... but not four pi/2 apart: both span ends are states
+        assert q.states[0] == 0.0 and q.states[-1] == 12.0
+
+
+@pytest.mark.parametrize("bits", [1, 2, 3, 4])
+def test_quantised_table_maps_every_bin_to_the_nearest_state(bits):
+    q = PhaseLUT.quantised(bits)
+    states = q.states
+    state_phase = np.angle(cell.reflection_coefficient(states))
+    dist = np.abs(np.angle(np.exp(1j * (q.centres[:, None] - state_phase[None, :]))))
+    chosen = np.searchsorted(states, q.voltages)
+    np.testing.assert_array_equal(dist[np.arange(q.bins), chosen], dist.min(axis=1))
+    assert set(np.unique(chosen)) == set(range(len(states)))     # every state is used
+
+
+def test_quantised_one_bit_states():
+    """The 1-bit pair straddles the span's centre (47.2 deg) at +-90 deg."""
+    got = np.degrees(np.angle(cell.reflection_coefficient(PhaseLUT.quantised(1).states)))
+    np.testing.assert_allclose(got, [-42.76, 137.24], atol=0.05)
+
+
+def test_quantised_continuous_is_the_cell_model_table():
+    np.testing.assert_array_equal(PhaseLUT.quantised(None).voltages,
+                                  PhaseLUT.from_cell_model().voltages)
+
+
+def test_quantised_table_round_trips_through_its_file(tmp_path):
+    path = tmp_path / "lut-3bit.csv"
+    q = PhaseLUT.quantised(3)
+    q.save(path)
+    assert len(path.read_text().splitlines()) == 3 + 4096
+    np.testing.assert_array_equal(PhaseLUT.load(path).voltages, q.voltages)
+
+
+@pytest.mark.parametrize("bits", [0, 5, -1, 2.0, "2", True])
+def test_quantised_refuses_bad_bits(bits):
+    with pytest.raises(ValueError, match="bits must be an integer in 1..4"):
+        PhaseLUT.quantised(bits)

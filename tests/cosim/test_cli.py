@@ -2,8 +2,10 @@
 
 import json
 
+import numpy as np
 import pytest
 
+from ris_predictive_control.controller.lut import PhaseLUT, read_lut
 from ris_predictive_control.cosim.cli import main
 
 
@@ -54,3 +56,38 @@ def test_scenarios_lists_every_scenario(capsys):
     listed = capsys.readouterr().out
     for name in ("ue1", "ue2-diesel", "ue2-electric", "ue3", "ue4"):
         assert name in listed
+
+
+@pytest.mark.parametrize("bits", ["2", "continuous"])
+def test_lut_writes_a_table_the_lut_reader_takes(tmp_path, capsys, bits):
+    path = tmp_path / f"lut-{bits}.csv"
+    assert main(["lut", "--bits", bits, "--out", str(path)]) == 0
+    voltages = read_lut(path)
+    expected = PhaseLUT.quantised(None if bits == "continuous" else int(bits)).voltages
+    np.testing.assert_array_equal(voltages, expected)
+    printed = capsys.readouterr().out
+    assert f"wrote {path}" in printed
+    if bits == "2":
+        assert len(np.unique(voltages)) == 4
+        assert "0.000" in printed and "12.000" in printed and "|Gamma|" in printed
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["lut", "--bits", "0"], "--bits: expected 1, 2, 3, 4 or continuous, got '0'"),
+    (["lut", "--bits", "5"], "got '5'"),
+    (["lut", "--bits", "x"], "got 'x'"),
+    (["lut", "--bits", "1.5"], "got '1.5'"),
+    (["lut"], "--bits"),
+])
+def test_lut_refuses_bad_bits(argv, message, capsys, tmp_path):
+    assert main(argv + ["--out", str(tmp_path / "lut.csv")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err and "Traceback" not in err
+    assert not (tmp_path / "lut.csv").exists()
+
+
+@pytest.mark.parametrize("target", ["missing/lut.csv", "."])
+def test_lut_refuses_an_unwritable_path(tmp_path, capsys, target):
+    assert main(["lut", "--bits", "1", "--out", str(tmp_path / target)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "cannot write" in err

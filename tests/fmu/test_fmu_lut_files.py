@@ -1,7 +1,8 @@
 """One LUT file format, two readers: the FMU's (fmu_src/RISController/lut.c, through the
 ``lut_file`` parameter) and the Python reference's (controller/lut.py, ``read_lut``) give every
 shared vector of tests/vectors/lut_files the manifest's verdict, the same message naming the
-same line when they refuse it, and the same voltages bit for bit when they accept it."""
+same line when they refuse it, and the same voltages bit for bit when they accept it; the
+quantised (1- to 4-bit) tables of `ris-cosim lut` run through the FMU unchanged."""
 
 import importlib.util
 from pathlib import Path
@@ -12,6 +13,8 @@ from fmpy.fmi1 import FMICallException
 
 from ris_predictive_control.controller.beamformer import phases
 from ris_predictive_control.controller.lut import LUT_MAX_FILE_SIZE, PhaseLUT, read_lut
+from ris_predictive_control.cosim.run import simulate
+from ris_predictive_control.cosim.scenarios import load_scenario
 
 VERSIONS = (2, 3)
 LUT_FILES = Path(__file__).resolve().parents[1] / "vectors" / "lut_files"
@@ -108,3 +111,45 @@ def test_both_lut_readers_take_the_largest_file_and_refuse_one_byte_more(version
     assert python_reader(bigger) == expected
     assert fmu_reader(controller, version, bigger) == expected
     bigger.unlink()
+
+
+@pytest.mark.parametrize("bits", [1, 2, 3])
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_quantised_lut_file_drives_the_fmu_with_its_states_only(version, bits, tmp_path,
+                                                                  controller, check):
+    """`ris-cosim lut --bits B`'s file through ``lut_file``: every V the FMU sets is one of the
+    2^B states, the Python table's voltage bit for bit."""
+    path = tmp_path / f"lut-{bits}bit.csv"
+    PhaseLUT.quantised(bits).save(path)
+    table = PhaseLUT.load(path)
+    assert len(table.states) == 2**bits
+    c = fmu_reader(controller, version, path)
+    assert not isinstance(c, str), c
+    geometry = check.reference_geometry()
+    used = set()
+    for k, y in enumerate(FIXES):
+        c.set_fix(y, 0.1 * k)
+        out = c.outputs()
+        phi = phases(geometry, (100.0, -100.0, 0.0), out["r_hat"][None, :])[0]
+        assert same_bits(out["V"], table.voltage(phi)), f"fix {k}"
+        used |= set(out["V"].tolist())
+        c.step(0.1 * k, 0.1)
+    assert used == set(table.states.tolist())        # every state set, and nothing else
+
+
+def test_the_fmu_engine_runs_a_quantised_lut_as_the_reference(tmp_path):
+    """The fmu engine gives a custom table to its FMUs as ``lut_file``: the same losses as the
+    reference engine (1e-9 dB), and not those of the shipped table."""
+    path = tmp_path / "lut-2bit.csv"
+    PhaseLUT.quantised(2).save(path)
+    table = PhaseLUT.load(path)
+    scenario = load_scenario("ue1", profile="as-printed", reflection="varactor", duration=0.3)
+    modes = ["ideal", "naive", "opa"]
+    fmu = simulate(scenario, modes, "fmu", lut=table)
+    reference = simulate(scenario, modes, "reference", lut=table)
+    shipped = simulate(scenario, modes, "reference")
+    for m in ("naive", "opa"):
+        for window, loss in fmu.losses_db[m].items():
+            assert loss == pytest.approx(reference.losses_db[m][window], abs=1e-9), (m, window)
+    assert any(abs(fmu.losses_db[m][w] - shipped.losses_db[m][w]) > 1e-3
+               for m in ("naive", "opa") for w in fmu.losses_db[m])
