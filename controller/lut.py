@@ -2,7 +2,8 @@
 
 The table has L uniform bins over [-pi, pi); bin i holds the voltage whose reflection phase is
 nearest, in the wrapped sense, to the bin centre -pi + (i + 1/2) 2 pi / L. Phases the cell cannot
-reach therefore map to the nearer end of its span. A look-up is O(1):
+reach therefore map to the nearer end of its span. :meth:`PhaseLUT.quantised` builds the same
+L-bin table for 1- to 4-bit hardware: only 2^B distinct voltages. A look-up is O(1):
 ``i = floor((phi + pi) * (L / 2 pi))``, clamped to [0, L - 1] - the same expression as the C FMU.
 
 File format (shared with the FMU's ``resources/lut.csv``)::
