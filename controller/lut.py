@@ -16,6 +16,7 @@ File format (shared with the FMU's ``resources/lut.csv``)::
 same limits, the same lines accepted, the same first problem reported, the same numbers.
 """
 
+import functools
 import math
 import os
 import re
@@ -120,6 +121,14 @@ def _check_grid(path, lines, phases):
         raise ValueError(f"{path}, line {lines[i]}: bin {i} centre {phases[i]:.17g} rad is not "
                          f"on the uniform grid of {len(phases)} bins (expected {expected[i]:.17g} "
                          "rad)")
+
+
+@functools.lru_cache(maxsize=1)
+def _shipped_voltages():
+    """The shipped table's voltages, read once per process (read-only)."""
+    v = PhaseLUT.default().voltages.copy()
+    v.flags.writeable = False
+    return v
 
 
 def read_lut(path):
@@ -257,6 +266,11 @@ class PhaseLUT:
     def default(cls):
         """The shipped table (``controller/data/lut_default.csv``, from the cell model)."""
         return cls.load(DEFAULT_LUT_FILE)
+
+    def is_shipped(self):
+        """True when this table holds the shipped table's voltages (what the FMUs carry in
+        their resources), so an FMU needs no ``lut_file`` for it."""
+        return np.array_equal(self.voltages, _shipped_voltages())
 
     @classmethod
     def load(cls, path):

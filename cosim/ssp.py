@@ -30,7 +30,6 @@ import numpy as np
 
 from ..controller.fmu import FMI2_M, FMI2_N, fmu_path
 from ..controller.kalman import KALMAN_MODES, current_options
-from ..controller.lut import PhaseLUT
 from ..controller.observer import MODE_NUMBERS
 from ..plant.fmu import plant_fmu_path
 from ..plant.tables import write_table
@@ -204,7 +203,7 @@ def system_xml(name, values, stop_time):
 
 def custom_lut(lut):
     """``lut`` if it is not the shipped table (the FMUs' own resources/lut.csv), else None."""
-    if lut is None or np.array_equal(lut.voltages, PhaseLUT.default().voltages):
+    if lut is None or lut.is_shipped():
         return None
     return lut
 

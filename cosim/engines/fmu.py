@@ -35,7 +35,6 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
-from ...controller.lut import PhaseLUT
 from ...controller.kalman import OPTION_NAMES, current_options
 from ...controller.observer import MODE_NUMBERS
 from ...plant.blocks import Block
@@ -361,7 +360,7 @@ class FMUEngine:
         try:
             extract(str(self.path), unzipdir)
             lut_file = {}
-            if not np.array_equal(self.lut.voltages, PhaseLUT.default().voltages):
+            if self.lut is not None and not self.lut.is_shipped():
                 path = os.path.join(unzipdir, "run_lut.csv")
                 self.lut.save(path, "the run's LUT")
                 lut_file = {"lut_file": path}
