@@ -118,12 +118,17 @@ void stdAfter(const Estimator *e, double dt, double std[3]) {
     std[0] = std[1] = std[2] = s;
 }
 
-void predict(const Estimator *e, double t_d_hat, double horizon, double t_k,
-             Prediction *prediction) {
+void predictPosition(const Estimator *e, double t_d_hat, double horizon, double t_k,
+                     Prediction *prediction) {
     double T_A = (t_k - estimatorNewestTime(e)) + t_d_hat;
 
     prediction->capped = !(T_A <= horizon);
     prediction->T_A = prediction->capped ? horizon : T_A;
     positionAfter(e, prediction->T_A, prediction->r_hat);
+}
+
+void predict(const Estimator *e, double t_d_hat, double horizon, double t_k,
+             Prediction *prediction) {
+    predictPosition(e, t_d_hat, horizon, t_k, prediction);
     stdAfter(e, prediction->T_A, prediction->r_hat_std);
 }

@@ -39,6 +39,10 @@ bool estimatorIsFinite(const Estimator *e);
 /* the position dt after the newest fix (no cap) and its standard deviation per axis */
 void positionAfter(const Estimator *e, double dt, double r[3]);
 void stdAfter(const Estimator *e, double dt, double std[3]);
+/* the prediction for the control step at t_k: predictPosition leaves r_hat_std unset (it
+   costs more than r_hat), predict fills it too */
+void predictPosition(const Estimator *e, double t_d_hat, double horizon, double t_k,
+                     Prediction *prediction);
 void predict(const Estimator *e, double t_d_hat, double horizon, double t_k,
              Prediction *prediction);
 

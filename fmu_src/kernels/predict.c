@@ -70,7 +70,7 @@ RIS_EXPORT int risPredictRun(int mode, double T_M, double t_d_hat, double horizo
     }
     estimatorReset(&e, (PredictionMode)mode, T_M, &o);
     for (long k = 0; k < K; k++) {
-        double T_A;
+        Prediction p;
 
         if (!isfinite(t[k]) || (k > 0 && !(t[k] >= t[k - 1]))) {
             return PredictBadSteps;
@@ -86,17 +86,16 @@ RIS_EXPORT int risPredictRun(int mode, double T_M, double t_d_hat, double horizo
             return PredictNoFix;
         }
         if (r_hat_std) {
-            Prediction p;
             predict(&e, t_d_hat, horizon, t[k], &p);
-            for (int a = 0; a < 3; a++) {
-                r_hat[3 * k + a] = p.r_hat[a];
+        } else {
+            predictPosition(&e, t_d_hat, horizon, t[k], &p);
+        }
+        for (int a = 0; a < 3; a++) {
+            r_hat[3 * k + a] = p.r_hat[a];
+            if (r_hat_std) {
                 r_hat_std[3 * k + a] = p.r_hat_std[a];
             }
-            continue;
         }
-        /* predict()'s look-ahead and cap without its r_hat_std, which costs more than r_hat */
-        T_A = (t[k] - estimatorNewestTime(&e)) + t_d_hat;
-        positionAfter(&e, T_A <= horizon ? T_A : horizon, &r_hat[3 * k]);
     }
     return PredictOk;
 }
