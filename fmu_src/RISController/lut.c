@@ -8,17 +8,9 @@
 #include "phase.h"
 #include "textfile.h"
 
-/* risPhaseBins' numbers (phase.h) without its floor: the value is clamped to [0, L - 1] first
-   (NaN -> 0), and truncating a non-negative number is flooring it */
 RIS_CLONES static void lutBins(const PhaseLut *lut, const double *restrict phi,
                                int32_t *restrict bins, size_t count) {
-    const double scale = (double)lut->L / TWO_PI, last = (double)(lut->L - 1);
-    for (size_t i = 0; i < count; i++) {
-        double x = (phi[i] + PI) * scale;
-        x = x > 0.0 ? x : 0.0;
-        x = x < last ? x : last;
-        bins[i] = (int32_t)x;
-    }
+    risPhaseBins(phi, count, lut->L, bins);
 }
 
 /* the voltage of each phase: bins with vectors, voltages with scalar loads (phase.h), eight

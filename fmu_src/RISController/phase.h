@@ -55,14 +55,16 @@ static inline __attribute__((always_inline)) void risSinCos(double phi, double *
 }
 
 /* LUT bin of each phase phi[0..n) in [-pi, pi) for L uniform bins, clamped to [0, L - 1]
- * (NaN -> 0), as int32: written to vectorise (clamp in double, one conversion). The voltages
- * or reflection coefficients are then read with plain scalar loads: vector gathers made the
- * look-up 2.5x slower on the machines measured, so the readers are not multi-versioned. */
-static inline __attribute__((always_inline)) void risPhaseBins(const double *phi, size_t n,
-                                                               size_t L, int32_t *bins) {
+ * (NaN -> 0), as int32: floor((phi + pi) L / (2 pi)), written to vectorise: the value is clamped
+ * first, and truncating the clamped (non-negative) value is flooring it, without a floor. The
+ * voltages or reflection coefficients are then read with plain scalar loads: vector gathers made
+ * the look-up 2.5x slower on the machines measured, so the readers are not multi-versioned. */
+static inline __attribute__((always_inline)) void risPhaseBins(const double *restrict phi,
+                                                               size_t n, size_t L,
+                                                               int32_t *restrict bins) {
     const double scale = (double)L / TWO_PI, last = (double)(L - 1);
     for (size_t i = 0; i < n; i++) {
-        double x = floor((phi[i] + PI) * scale);
+        double x = (phi[i] + PI) * scale;
         x = x > 0.0 ? x : 0.0;
         x = x < last ? x : last;
         bins[i] = (int32_t)x;
