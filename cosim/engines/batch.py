@@ -85,10 +85,10 @@ _TERMS_LOCK = threading.Lock()
 def _channel_terms(plant, p, keep):
     """The channel terms of the true positions p (K, 3): see :meth:`_KernelPlant.channel_terms`
     (the phasors only for varactor reflection or a deterministic path, which many realizations
-    share). With ``keep`` (a deterministic path) they are kept for the next call, so a study that sweeps sigma_n, t_d or
-    the schemes over one path computes them once (read-only arrays; they depend on p, the RIS,
-    r_tx, q, the power and reflection models; at most _TERMS_KEEP paths of up to CACHE_CELLS
-    values each are kept)."""
+    share). With ``keep`` (a deterministic path) they are kept for the next call, so a study
+    that sweeps sigma_n, t_d or the schemes over one path computes them once (read-only arrays;
+    they depend on p, the RIS, r_tx, q, the power and reflection models; at most _TERMS_KEEP
+    paths of up to CACHE_CELLS values each are kept)."""
     cfg = plant.cfg
     p = np.ascontiguousarray(p, dtype=float)
     K, C = len(p), plant.geometry.size
@@ -151,14 +151,15 @@ class _KernelPlant(Plant):
         sums; None under varactor reflection) and, with ``phasor``, a = w exp(-j k path)."""
         self._check_reach(p, "true positions")
         K, C = len(p), self.geometry.size
-        w, dist = np.empty((K, C)), np.empty((K, C))
+        ideal = self.g_re is None                   # varactor sums need only the phasors
+        w, dist = (np.empty((K, C)), np.empty((K, C))) if ideal else (None, None)
         a_re, a_im = (np.empty((K, C)), np.empty((K, C))) if phasor else (None, None)
         if self.kernel["risChannelTerms"](
             K, C, _ptr(self.cx), _ptr(self.cy), _ptr(self.cz), _ptr(self.dt), _ptr(self.gt_cos2),
             _ptr(self.sin_t), _ptr(self.normal), _ptr(self.scales), self.geometry.k0, _ptr(p),
             int(self.squared), _ptr(w), _ptr(dist), _ptr(a_re), _ptr(a_im)):
             raise MemoryError("batch kernel: no memory for the channel terms")
-        return (None, None, a_re, a_im) if self.g_re is not None else (w, dist, a_re, a_im)
+        return w, dist, a_re, a_im
 
     def sums(self, traj, r):
         """sum_c a_kc g_kc for settings computed for r (S, K, 3) -> complex (S, K) (kernel).

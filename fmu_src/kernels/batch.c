@@ -239,28 +239,31 @@ static RIS_INLINE void positionTerms(long C, const double *restrict cx, const do
 /* Per-cell channel terms of the true UE positions p (K, 3), as plant/backscatter.py's
  * Channel.terms computes them: w = sqrt(G_t G_r sigma) / (|r^t| |r^r|) (``squared`` 0, coherent)
  * or G_t G_r sigma / (|r^t| |r^r|)^2 (``squared`` 1, paper) and the distance |p - c|, row-major
- * (K, C); with a_re non-NULL also the phasor w exp(-j k (|r^t| + |r^r|)), k = k0 (coherent) or
- * 2 k0 (paper), for the varactor sums. The BS side (gt_cos2 = G_t cos^2 theta_t, sin_t,
- * dt = |r^t|) comes from the caller; normal is the RIS normal; scales = (k0 D / 2,
- * 4 pi D^4 / lambda^2, the dipole's gain constant). Returns 0, or -1 when out of memory. */
+ * (K, C), each left out where NULL; with a_re non-NULL also the phasor
+ * w exp(-j k (|r^t| + |r^r|)), k = k0 (coherent) or 2 k0 (paper), for the varactor sums. The
+ * BS side (gt_cos2 = G_t cos^2 theta_t, sin_t, dt = |r^t|) comes from the caller; normal is
+ * the RIS normal; scales = (k0 D / 2, 4 pi D^4 / lambda^2, the dipole's gain constant).
+ * Returns 0, or -1 when out of memory. */
 RIS_CLONES RIS_EXPORT int risChannelTerms(
     long K, long C, const double *cx, const double *cy, const double *cz, const double *dt,
     const double *gt_cos2, const double *sin_t, const double *normal, const double *scales,
     double k0, const double *p, int squared, double *w, double *dist, double *a_re,
     double *a_im) {
     const double k = squared ? 2.0 * k0 : k0;
-    double *inv_dt = malloc((size_t)(C > 0 ? C : 1) * sizeof(double));
+    /* 1 / |r^t| per cell, then one row of w and dist for callers that keep only the phasors */
+    double *scratch = malloc((size_t)(C > 0 ? 3 * C : 1) * sizeof(double));
+    double *inv_dt = scratch, *row_w = scratch + C, *row_d = scratch + 2 * C;
     long i, c;
-    if (!inv_dt) {
+    if (!scratch) {
         return -1;
     }
     for (c = 0; c < C; c++) {
         inv_dt[c] = 1.0 / dt[c];
     }
     for (i = 0; i < K; i++) {
-        double *wk = w + i * C, *dk = dist + i * C;
-        positionTerms(C, cx, cy, cz, inv_dt, gt_cos2, sin_t, normal, scales, p[3 * i], p[3 * i + 1],
-                      p[3 * i + 2], squared, wk, dk);
+        double *wk = w ? w + i * C : row_w, *dk = dist ? dist + i * C : row_d;
+        positionTerms(C, cx, cy, cz, inv_dt, gt_cos2, sin_t, normal, scales, p[3 * i],
+                      p[3 * i + 1], p[3 * i + 2], squared, wk, dk);
         if (a_re) {
             double *re = a_re + i * C, *im = a_im + i * C;
             for (c = 0; c < C; c++) {
@@ -271,7 +274,7 @@ RIS_CLONES RIS_EXPORT int risChannelTerms(
             }
         }
     }
-    free(inv_dt);
+    free(scratch);
     return 0;
 }
 
