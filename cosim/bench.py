@@ -4,8 +4,8 @@ First the targets of the issue "Performance, round 2", one row each with its bas
 in the same run, the ratio, the target and whether it is met (notes on what could not be
 measured come before them):
 
-1. ``ris-cosim report`` from scratch (every study) wall time, against the ``--quick`` report
-   from scratch; both take minutes, so they run only with ``--report``;
+1. ``ris-cosim report --engine batch`` from scratch (every study) wall time, against the
+   ``--quick`` report from scratch; both take minutes, so they run only with ``--report``;
 2. ``ris-cosim run ue1`` (whole command, as typed) against
    ``python -c "import numpy, fmpy, matplotlib"``, and ``ris-cosim --help`` against
    ``python -c pass`` (fresh interpreters, interleaved);
@@ -415,14 +415,16 @@ def _noise_study(quick, repeat):
 
 
 def _report_times():
-    """``ris-cosim report`` from scratch (a new folder, default engine), full and --quick (s)."""
+    """``ris-cosim report --engine batch`` from scratch (a new folder), full and --quick (s):
+    the batch engine is the committed report's (the default, reference, would take hours)."""
     times = {}
     for key, extra in (("quick_s", ["--quick"]), ("full_s", [])):
         work = tempfile.mkdtemp(prefix="ris-bench-report-")
         try:
             start = time.perf_counter()
-            _python(["-c", CLI_ENTRY, "report", "--out", os.path.join(work, "report"),
-                     "--no-progress", *extra], check=True, capture_output=True)
+            _python(["-c", CLI_ENTRY, "report", "--engine", "batch", "--out",
+                     os.path.join(work, "report"), "--no-progress", *extra], check=True,
+                    capture_output=True)
             times[key] = time.perf_counter() - start
         finally:
             shutil.rmtree(work, ignore_errors=True)
