@@ -53,20 +53,25 @@ def same_bits(a, b):
     return a.shape == b.shape and bool(np.all(a.view(np.uint64) == b.view(np.uint64)))
 
 
-def assert_same_voltages(c, voltages, check):
+def assert_same_voltages(c, voltages, check, every_bin=True):
     """V of the FMU is the Python table's voltage at the reference phase of every cell, bit for
-    bit, and the cells together reach every bin of the table."""
+    bit, and (``every_bin``, for the small tables) the cells together reach every bin of the
+    table; returns the voltages V took."""
     lut = PhaseLUT(voltages)
     geometry = check.reference_geometry()
-    reached = set()
+    reached, used = set(), set()
     for k, y in enumerate(FIXES):
         c.set_fix(y, 0.1 * k)
         out = c.outputs()
         phi = phases(geometry, (100.0, -100.0, 0.0), out["r_hat"][None, :])[0]
         assert same_bits(out["V"], lut.voltage(phi)), f"fix {k}"
         reached |= set(lut.index(phi).tolist())
+        used |= set(out["V"].tolist())
         c.step(0.1 * k, 0.1)
-    assert reached == set(range(lut.bins)), f"bins never reached: {set(range(lut.bins)) - reached}"
+    if every_bin:
+        missed = set(range(lut.bins)) - reached
+        assert not missed, f"bins never reached: {missed}"
+    return used
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda case: case.path.name)
@@ -125,15 +130,7 @@ def test_a_quantised_lut_file_drives_the_fmu_with_its_states_only(version, bits,
     assert len(table.states) == 2**bits
     c = fmu_reader(controller, version, path)
     assert not isinstance(c, str), c
-    geometry = check.reference_geometry()
-    used = set()
-    for k, y in enumerate(FIXES):
-        c.set_fix(y, 0.1 * k)
-        out = c.outputs()
-        phi = phases(geometry, (100.0, -100.0, 0.0), out["r_hat"][None, :])[0]
-        assert same_bits(out["V"], table.voltage(phi)), f"fix {k}"
-        used |= set(out["V"].tolist())
-        c.step(0.1 * k, 0.1)
+    used = assert_same_voltages(c, table.voltages, check, every_bin=False)
     assert used == set(table.states.tolist())        # every state set, and nothing else
 
 
