@@ -13,6 +13,7 @@ from ..physics.fmu_files import ENV_VAR, FMI_VERSIONS, fmu_file, fmu_folder  # n
 
 MODEL_IDENTIFIER = "RISController"
 FMI2_M = FMI2_N = 30         # FMI 2 has one scalar per cell voltage, so its RIS size is fixed
+FMI2_K = 4                   # ... and per input, so it has the inputs of at most 4 UEs
 
 
 def fmu_dir():

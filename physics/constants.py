@@ -54,6 +54,11 @@ FUTURE_TOLERANCE = 1e-6              # * T_M: how far a fix may be stamped after
 MIN_FIX_INTERVAL = 1e-6              # * T_M: a fix closer than this to the newest is rejected
 ORTHONORMAL_TOLERANCE = 1e-9         # RIS frame: unit length and orthogonality
 
+# TDMA serving of several UEs (controller/schedule.py, docs/fmu.md)
+SLOT = 0.01                          # s: the round-robin schedule's slot length (`slot`)
+SLOT_TOLERANCE = 1e-9                # slots: a time this close below a boundary starts the slot
+MAX_UES = 16                         # K: the most UEs one controller serves
+
 # Kalman reference predictors (controller/kalman.py; the FMU's parameters of the same names)
 SIGMA_N = 0.0                        # m: localizer noise std the filters assume (R); 0: the floor
 Q_SCALE = 1.0                        # multiplies every process-noise density

@@ -35,6 +35,8 @@ T = 1e-3
 COLUMNS = ("time", "y1", "y2", "y3", "y_time", "r_hat1", "r_hat2", "r_hat3", "T_A", "valid",
            "warning", "V_crc32", "r_hat_std1", "r_hat_std2", "r_hat_std3")
 PARAMETERS = ("mode", "T_M", "t_d_hat", "horizon", "outlier_gate", "sigma_n")
+TDMA_PARAMETERS = ("K", "slot", "switch_ahead")
+OUTPUTS = COLUMNS[COLUMNS.index("r_hat1"):]
 EXACT_MODES = ("naive", "ops", "opa")     # bit for bit; the Kalman modes to TOLERANCE
 TOLERANCE = 1e-9                          # m, absolute and relative: r_hat and r_hat_std
 
@@ -50,12 +52,31 @@ def held(fix_t, fix_y, step_t):
     return fix_y[idx], fix_t[idx]
 
 
-def scenario_fixes(steps, **overrides):
-    """UE1 (paper-fit, sigma_n = 0.1 m) fixes of realization 0, held at every step."""
-    sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.1, seed=7, **overrides)
+def scenario_fixes(steps, scenario="ue1", **overrides):
+    """A scenario's (paper-fit, sigma_n = 0.1 m) fixes of realization 0, held at every step."""
+    sc = load_scenario(scenario, profile="paper-fit", sigma_n=0.1, seed=7, **overrides)
     t, _, fix_t, fix_y = draw(sc, realization_seeds(sc.config)[0])
     y, y_time = held(fix_t, fix_y, t[:steps])
     return t[:steps], y, y_time
+
+
+def tdma_fixes(steps, scenarios, ue=None, unfed=()):
+    """Each UE's fixes from its scenario (UE k: scenarios[k - 1]) and the ``ue`` input at every
+    step (default 0: the round-robin schedule); the UEs in ``unfed`` get y = nan from the
+    start (rejected at each new time stamp: they never have a fix)."""
+    fixes = [scenario_fixes(steps, name) for name in scenarios]
+    t = fixes[0][0]
+    y = np.stack([f[1] for f in fixes], axis=1)
+    y_time = np.stack([f[2] for f in fixes], axis=1)
+    for k in unfed:
+        y[:, k - 1] = np.nan
+    return t, np.zeros(steps, dtype=int) if ue is None else ue(t), y, y_time
+
+
+def ue_script(t):
+    """The ue input of a self-scheduling master: UE 2, UE 1, then 5 (not in 0..K: warned, the
+    round-robin decides), 0 and UE 2 again."""
+    return np.select([t < 0.05, t < 0.1, t < 0.15, t < 0.2], [2, 1, 5, 0], 2)
 
 
 def track(t):
@@ -136,76 +157,137 @@ CASES = {
                        (0, [0.0, 0.0, 0.0], 0.0), (1, [1e6, 0.0, 0.0], 1e-290),
                        (2, [0.0, 0.0, 0.0], 2e-290)])),
 }
+TDMA_SCENARIOS = ("ue1", "ue2-diesel", "ue3", "ue4")
+TDMA_CASES = {
+    # name: (description, parameters, inputs); K UEs, one scenario each (docs/fmu.md, TDMA)
+    "tdma-opa": ("K = 3 UEs (UE1, UE2 diesel, UE3 fixes), 20 ms round-robin slots, the setting "
+                 "prepared for the UE scheduled at t + t_d_hat, OPA",
+                 dict(mode="opa", K=3, slot=0.02), lambda: tdma_fixes(400, TDMA_SCENARIOS[:3])),
+    "tdma-naive-switch": ("K = 3 UEs, 20 ms slots, the naive switch (the setting follows the "
+                          "current slot's UE), OPS", dict(mode="ops", K=3, slot=0.02,
+                                                           switch_ahead=0),
+                          lambda: tdma_fixes(400, TDMA_SCENARIOS[:3])),
+    "tdma-ue-input": ("K = 2 UEs, the ue input of a self-scheduling master (one value out of "
+                      "0..K), kf-cv", dict(mode="kf-cv", K=2, slot=0.013),
+                      lambda: tdma_fixes(300, TDMA_SCENARIOS[:2], ue_script)),
+    "tdma-unfed": ("K = 4 UEs, UE 3 never has a fix (the phase-0 setting in its slots), 7 ms "
+                   "slots, adaptive", dict(mode="adaptive", K=4, slot=0.007),
+                   lambda: tdma_fixes(300, TDMA_SCENARIOS, unfed=(3,))),
+}
 DEFAULTS = dict(T_M=0.1, t_d_hat=0.02, horizon=1.0, outlier_gate=1e4, sigma_n=0.0)
+TDMA_DEFAULTS = dict(slot=0.01, switch_ahead=1)
 
 
 def case_parameters(parameters):
-    """A case's parameters with the FMU defaults filled in, in PARAMETERS order."""
-    full = {**DEFAULTS, **parameters}
-    return {name: full[name] for name in PARAMETERS}
+    """A case's parameters with the FMU defaults filled in, in PARAMETERS order (then K, slot
+    and switch_ahead for a TDMA case)."""
+    full = {**DEFAULTS, **TDMA_DEFAULTS, **parameters}
+    names = PARAMETERS + (TDMA_PARAMETERS if "K" in parameters else ())
+    return {name: full[name] for name in names}
+
+
+def columns(K=None):
+    """The header of a case: COLUMNS, or for a TDMA case of K UEs tdma_columns(K)."""
+    if K is None:
+        return COLUMNS
+    return (("time", "ue") + tuple(f"y{k}_{i}" for k in range(1, K + 1) for i in (1, 2, 3))
+            + tuple(f"y_time_{k}" for k in range(1, K + 1)) + ("ue_served",) + OUTPUTS)
+
+
+def _controller(p):
+    tdma = dict(K=int(p["K"]), slot=p["slot"], switch_ahead=bool(p["switch_ahead"])) \
+        if "K" in p else {}
+    return RISController(p["mode"], p["T_M"], p["t_d_hat"], horizon=p["horizon"],
+                         outlier_gate=p["outlier_gate"], sigma_n=p["sigma_n"], **tdma)
+
+
+def _outputs(c):
+    return (*map(float, c.r_hat), float(c.T_A), int(c.valid), int(c.warning is not None),
+            v_checksum(c.V), *map(float, c.r_hat_std))
 
 
 def run_case(parameters, t, y, y_time):
     """The rows of a case as the Python controller computes them (tuples, COLUMNS order)."""
-    p = case_parameters(parameters)
-    c = RISController(p["mode"], p["T_M"], p["t_d_hat"], horizon=p["horizon"],
-                      outlier_gate=p["outlier_gate"], sigma_n=p["sigma_n"])
+    c = _controller(case_parameters(parameters))
     rows = []
     for k in range(len(t)):
         c.step(t[k], y[k], y_time[k])
-        rows.append((float(t[k]), *map(float, y[k]), float(y_time[k]), *map(float, c.r_hat),
-                     float(c.T_A), int(c.valid), int(c.warning is not None), v_checksum(c.V),
-                     *map(float, c.r_hat_std)))
+        rows.append((float(t[k]), *map(float, y[k]), float(y_time[k]), *_outputs(c)))
+    return rows
+
+
+def run_tdma_case(parameters, t, ue, y, y_time):
+    """The rows of a TDMA case (tuples, columns(K) order): y (steps, K, 3), y_time (steps, K)."""
+    c = _controller(case_parameters(parameters))
+    rows = []
+    for k in range(len(t)):
+        c.step(t[k], y[k], y_time[k], ue=int(ue[k]))
+        rows.append((float(t[k]), int(ue[k]), *map(float, y[k].ravel()),
+                     *map(float, y_time[k]), c.ue_served, *_outputs(c)))
     return rows
 
 
 def case_text(name):
-    """The file content of one case."""
-    description, parameters, inputs = CASES[name]
+    """The file content of one case (of CASES or TDMA_CASES)."""
+    tdma = name in TDMA_CASES
+    description, parameters, inputs = (TDMA_CASES if tdma else CASES)[name]
     p = case_parameters(parameters)
     lines = [f"# {name}: {description}",
              "# parameters: " + " ".join(f"{k}={v!r}" if k != "mode" else f"{k}={v}"
                                          for k, v in p.items()),
-             ",".join(COLUMNS)]
-    lines += [",".join(repr(x) for x in row) for row in run_case(parameters, *inputs())]
+             ",".join(columns(p.get("K")))]
+    rows = (run_tdma_case if tdma else run_case)(parameters, *inputs())
+    lines += [",".join(repr(x) for x in row) for row in rows]
     return "\n".join(lines) + "\n"
 
 
 def read_case(path):
-    """A vector file -> (parameters dict, rows: ndarray (K, len(COLUMNS)) of float)."""
+    """A vector file -> (parameters dict, rows: ndarray (steps, len(columns)) of float); the
+    columns are ``columns(params.get("K"))``."""
     lines = Path(path).read_text().splitlines()
     params = dict(item.split("=", 1) for item in lines[1].split(":", 1)[1].split())
     params = {k: v if k == "mode" else float(v) for k, v in params.items()}
-    if lines[2] != ",".join(COLUMNS):
-        raise ValueError(f"{path}: expected the header {','.join(COLUMNS)}")
+    if "K" in params:
+        params["K"] = int(params["K"])
+    header = ",".join(columns(params.get("K")))
+    if lines[2] != header:
+        raise ValueError(f"{path}: expected the header {header}")
     rows = np.array([[float(x) for x in line.split(",")] for line in lines[3:]])
     return params, rows
 
 
-def differing_rows(got, expected, mode):
+def differing_rows(got, expected, mode, K=None):
     """Indices of the rows whose outputs differ beyond what the mode allows: naive / OPS / OPA
     every output bit for bit; the Kalman modes r_hat and r_hat_std to TOLERANCE (absolute and
-    relative), T_A, valid and warning exactly, and V_crc32 not at all (a cell whose phase lies
-    on a LUT bin edge may take the other bin; tests/fmu/test_fmu_kalman.py checks V)."""
-    col = {name: i for i, name in enumerate(COLUMNS)}
-    outputs = [col[c] for c in COLUMNS[col["r_hat1"]:]]
+    relative), T_A, valid, warning (and ue_served) exactly, and V_crc32 not at all (a cell whose
+    phase lies on a LUT bin edge may take the other bin; tests/fmu/test_fmu_kalman.py checks V).
+    K: that of a TDMA case (its columns)."""
+    names = columns(K)
+    col = {name: i for i, name in enumerate(names)}
+    first = col["ue_served" if K is not None else "r_hat1"]
+    outputs = list(range(first, len(names)))
     if mode in EXACT_MODES:
         return np.flatnonzero(np.any(got[:, outputs] != expected[:, outputs], axis=1))
     close = [col[c] for c in ("r_hat1", "r_hat2", "r_hat3", "r_hat_std1", "r_hat_std2",
                               "r_hat_std3")]
-    exact = [col[c] for c in ("T_A", "valid", "warning")]
+    exact = [col[c] for c in ("T_A", "valid", "warning") + (("ue_served",) if K else ())]
     far = ~np.isclose(got[:, close], expected[:, close], rtol=TOLERANCE, atol=TOLERANCE)
     return np.flatnonzero(np.any(far, axis=1)
                           | np.any(got[:, exact] != expected[:, exact], axis=1))
 
 
 def case_files():
-    """The vector files, sorted."""
-    return sorted(HERE.glob("*.csv"))
+    """The single-UE vector files (CASES), sorted."""
+    return sorted(p for p in HERE.glob("*.csv") if p.stem in CASES)
+
+
+def tdma_case_files():
+    """The TDMA vector files (TDMA_CASES), sorted."""
+    return sorted(HERE.glob("tdma-*.csv"))
 
 
 if __name__ == "__main__":
-    for name in CASES:
+    for name in [*CASES, *TDMA_CASES]:
         path = HERE / f"{name}.csv"
         path.write_text(case_text(name))
         print(f"wrote {path}")
