@@ -12,6 +12,8 @@ the same rule, double for double.
 
 import math
 
+import numpy as np
+
 from ..physics import constants as k
 
 _EXACT_LIMIT = 2.0**53     # beyond it floor() has no fraction left to drop: the schedule is off
@@ -41,3 +43,18 @@ def served_ue(t, K, slot, t_d_hat, switch_ahead=True, ue=0):
     if 1 <= ue <= K:
         return int(ue)
     return slot_ue(t + t_d_hat if switch_ahead else t, K, slot)
+
+
+def slot_ues(t, K, slot):
+    """:func:`slot_ue` of every time in ``t`` (array), the same operations element by element:
+    int array of UEs 1..K."""
+    x = np.asarray(t, dtype=float) / slot + k.SLOT_TOLERANCE
+    exact = np.abs(x) < _EXACT_LIMIT
+    r = np.fmod(np.floor(np.where(exact, x, 0.0)), K)
+    return np.where(exact, np.where(r < 0, r + K, r).astype(int) + 1, 1)
+
+
+def served_ues(t, K, slot, t_d_hat, switch_ahead=True):
+    """:func:`served_ue` of every time in ``t`` under the round-robin schedule (no ``ue``)."""
+    t = np.asarray(t, dtype=float)
+    return slot_ues(t + t_d_hat if switch_ahead else t, K, slot)

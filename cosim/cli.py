@@ -68,6 +68,12 @@ def _run_options(command):
     command.add_argument("--reflection", choices=["ideal", "varactor"])
     command.add_argument("--power", choices=["coherent", "paper"])
     command.add_argument("--seed", type=int)
+    command.add_argument("--ues", type=int, help="TDMA: number of UEs K served in turn (a "
+                                                 "scenario's ues in turn, or copies of its UE)")
+    command.add_argument("--slot", type=float, help="TDMA: round-robin slot length, s")
+    command.add_argument("--switch", choices=["ahead", "now"],
+                         help="TDMA: set the beam for the UE scheduled at t + t_d_hat (ahead, "
+                              "default) or at t (now: the naive switch)")
     command.add_argument("--localizer", choices=["replay", "live"],
                          help="ssp: the Localizer FMU replays the run's fixes (default) or draws "
                               "its own seeded noise")

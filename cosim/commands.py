@@ -14,12 +14,13 @@ from tqdm import tqdm
 from ..controller.lut import PhaseLUT
 from ..physics.cell import reflection_coefficient
 from ..physics.checks import check_choice, check_count
+from ..physics.constants import NOISE_DBM
 from .bench import run_benchmarks, table
 from .files import check_targets, output_folder
 from .engines.ssp import localizer_seed
 from .fmu_info import describe
 from .realization import draw, realization_seeds
-from .report import RUN_FILES, loss_table, write_all
+from .report import RUN_FILES, loss_table, rate_table, write_all
 from .run import ENGINES, check_schemes, simulate
 from .scenarios import DEFAULT_PROFILE, RunConfig, available_scenarios, load_scenario
 from .ssp import check_exportable, timing, write_archive
@@ -28,7 +29,8 @@ from .ssp import check_exportable, timing, write_archive
 RUN_OPTIONS = {"sigma_n": ("sigma_n", "--sigma-n"), "td": ("t_d", "--td"),
                "td_hat": ("t_d_hat", "--td-hat"), "tm": ("T_M", "--tm"),
                "duration": ("duration", "--duration"), "seed": ("seed", "--seed"),
-               "realizations": ("realizations", "--realizations")}
+               "realizations": ("realizations", "--realizations"), "ues": ("K", "--ues"),
+               "slot": ("slot", "--slot")}
 
 
 class _Progress:
@@ -56,6 +58,8 @@ def _scenario(args):
     for attribute, (field, flag) in RUN_OPTIONS.items():
         if getattr(args, attribute, None) is not None:   # the option's own name in any error
             given[field] = RunConfig.check_field(field, getattr(args, attribute), flag)
+    if getattr(args, "switch", None) is not None:
+        given["switch_ahead"] = args.switch == "ahead"
     return load_scenario(args.scenario, profile=args.profile or DEFAULT_PROFILE,
                          reflection=args.reflection, power=args.power, **given)
 
@@ -86,6 +90,10 @@ def run(args):
         print(f"note: the FMU has no mode {', '.join(python)}; ran in the Python controller")
     print("loss vs ideal (dB):")
     print(loss_table(result))
+    if rate_table(result):
+        print(f"spectral efficiency log2(1 + P / N), N = {NOISE_DBM:.2f} dBm (bit/s/Hz; whole: "
+              "the sum rate):")
+        print(rate_table(result))
     print(f"wrote {out / 'summary.json'}, {out / 'timeseries.csv'}, {out / 'power.png'}, "
           f"{out / 'trajectory.png'}")
 

@@ -7,7 +7,9 @@ estimate reaches the RIS) and a scenario's own windows (in s).
 
 import numpy as np
 
+from ..physics.constants import NOISE_DBM
 from .estimates import standard_error
+from .scenarios import receiving_ues
 
 
 def settled_start(config):
@@ -17,13 +19,34 @@ def settled_start(config):
 
 def loss_windows(scenario):
     """Loss windows as step slices: ``whole``, ``settled`` and the scenario's own (in s); a
-    window the run is too short to reach is left out."""
+    window the run is too short to reach is left out. With K > 1 UEs (TDMA) also ``ue-k``, the
+    steps of UE k's slots (an index array; ``whole`` is then the system's loss)."""
     cfg = scenario.config
     K = cfg.n_steps
     windows = {"whole": slice(0, K), "settled": slice(settled_start(cfg), K)}
     for name, (t0, t1) in scenario.windows.items():
         windows[name] = slice(int(round(t0 / cfg.T)), min(int(round(t1 / cfg.T)), K))
-    return {name: s for name, s in windows.items() if s.stop > s.start}
+    windows = {name: s for name, s in windows.items() if s.stop > s.start}
+    if cfg.K > 1:
+        ue = receiving_ues(cfg, scenario.step_times())
+        windows.update({f"ue-{k}": np.flatnonzero(ue == k) for k in range(1, cfg.K + 1)
+                        if np.any(ue == k)})
+    return windows
+
+
+def realization_rates(power_dbm, windows, noise_dbm=NOISE_DBM):
+    """Spectral efficiency log2(1 + P / N) in bit/s/Hz of every realization, the mean over a
+    window's steps: {scheme: {window: (R,)}} ('ideal' included). Over ``whole`` it is the sum
+    rate of the UEs sharing the RIS in time; over ``ue-k`` UE k's rate during its own slots
+    (its share of the sum rate is that times its fraction of the steps)."""
+    return {m: {w: np.mean(np.log2(1.0 + 10.0 ** ((p[:, s] - noise_dbm) / 10.0)), axis=1)
+                for w, s in windows.items()} for m, p in power_dbm.items()}
+
+
+def sum_rates(power_dbm, windows, noise_dbm=NOISE_DBM):
+    """:func:`realization_rates` averaged over the realizations: {scheme: {window: rate}}."""
+    return {m: {w: float(np.mean(v)) for w, v in per.items()}
+            for m, per in realization_rates(power_dbm, windows, noise_dbm).items()}
 
 
 def realization_losses(power_dbm, windows):

@@ -9,8 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..controller.schedule import served_ues
 from ..physics.constants import MAX_COORDINATE
 from ..plant.localizer import sample_fixes
+from .scenarios import receiving_path
 
 
 @dataclass
@@ -64,11 +66,56 @@ def check_path(scenario, t, p):
 
 def draw(scenario, seeds):
     """The true path and the fixes of one realization: (t (K,), p (K, 3), fix_t (Q,),
-    fix_y (Q, 3)), from its ``seeds`` (an item of :func:`realization_seeds`)."""
+    fix_y (Q, 3)), from its ``seeds`` (an item of :func:`realization_seeds`). With several UEs
+    (TDMA) p is the receiving UE's path and the fixes are UE 1's (:func:`draw_ues` has all)."""
+    drawn = draw_ues(scenario, seeds)
+    return drawn.t, drawn.p, *drawn.fixes[0]
+
+
+@dataclass
+class UEDraw:
+    """One realization of a run of K UEs (K = 1 for a single UE): the control instants ``t``
+    (S,), each UE's path ``paths`` [(S, 3)] and fixes ``fixes`` [(fix_t, fix_y)], the receiving
+    UE's path ``p`` (S, 3) and ``served`` (S,): the UE (1..K) each step's setting is for."""
+
+    t: np.ndarray
+    paths: list
+    fixes: list
+    p: np.ndarray
+    served: np.ndarray
+
+    def served_positions(self, predict):
+        """The positions the settings are computed for, step by step: ``predict(fix_y, fix_t)``
+        gives a UE's prediction over the run (S, 3), and each step takes the served UE's."""
+        if len(self.fixes) == 1:
+            return predict(self.fixes[0][1], self.fixes[0][0])
+        out = np.empty((len(self.t), 3))
+        for ue, (fix_t, fix_y) in enumerate(self.fixes, start=1):
+            steps = self.served == ue
+            if steps.any():
+                out[steps] = predict(fix_y, fix_t)[steps]
+        return out
+
+
+def localizer_seed_of(seed, ue):
+    """The localizer seed of UE ``ue``: the realization's own for UE 1 (so a run of one UE is
+    the run of K = 1), one derived from it for each other UE."""
+    if ue == 1:
+        return seed
+    return np.random.SeedSequence(seed.entropy, spawn_key=tuple(seed.spawn_key) + (ue,))
+
+
+def draw_ues(scenario, seeds):
+    """Every UE's path and fixes of one realization, from its ``seeds`` (an item of
+    :func:`realization_seeds`): a :class:`UEDraw`."""
     cfg = scenario.config
     trajectory_rng, localizer_seed = seeds
-    t, p = scenario.true_positions(rng=trajectory_rng)
-    check_path(scenario, t, p)
-    fix_t, fix_y = sample_fixes(t, p, cfg.T_M, cfg.sigma_n, localizer_seed, cfg.jitter,
-                                cfg.dropout)
-    return t, p, fix_t, fix_y
+    t, paths = scenario.ue_paths(rng=trajectory_rng)
+    fixes = []
+    for ue, path in enumerate(paths, start=1):
+        check_path(scenario, t, path)
+        fixes.append(sample_fixes(t, path, cfg.T_M, cfg.sigma_n,
+                                  localizer_seed_of(localizer_seed, ue), cfg.jitter,
+                                  cfg.dropout))
+    served = served_ues(t, cfg.K, cfg.slot, cfg.t_d_hat, cfg.switch_ahead)
+    return UEDraw(t, paths, fixes, receiving_path(cfg, t, paths), served)

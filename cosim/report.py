@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..physics.constants import NOISE_DBM
 from .files import atomic_write, check_targets, published_together
 from .plots import plot_power, plot_trajectory
 
@@ -28,6 +29,8 @@ def summary(result):
         "engines": result.extra.get("engines"),
         "parameters": {**sc.config.as_dict(), "trajectory": sc.trajectory, "modes": result.modes},
         "losses_db": result.losses_db,
+        **({"rates_bps_hz": result.extra["rates"], "noise_dbm": NOISE_DBM}
+           if "rates" in result.extra else {}),
         "mean_power_dbm": {m: float(np.mean(p)) for m, p in result.power_dbm.items()},
         "wall_s": result.wall_s,
     }
@@ -73,6 +76,19 @@ def loss_table(result):
     lines = [f"{'scheme':<8}" + "".join(f"{w:>12}" for w in windows)]
     for m, losses in result.losses_db.items():
         lines.append(f"{m:<8}" + "".join(f"{losses[w]:>12.4g}" for w in windows))
+    return "\n".join(lines)
+
+
+def rate_table(result):
+    """Plain-text table of the spectral efficiency (bit/s/Hz) of a TDMA run: the sum rate
+    (``whole``) and each UE's rate in its own slots, every scheme; '' for one UE."""
+    rates = result.extra.get("rates")
+    if not rates:
+        return ""
+    windows = [w for w in result.windows if w == "whole" or w.startswith("ue-")]
+    lines = [f"{'scheme':<8}" + "".join(f"{w:>12}" for w in windows)]
+    for m, values in rates.items():
+        lines.append(f"{m:<8}" + "".join(f"{values[w]:>12.4g}" for w in windows))
     return "\n".join(lines)
 
 

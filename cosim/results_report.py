@@ -27,6 +27,7 @@ from .scenarios import available_scenarios, load_profiles, load_scenario
 from .sweep.execute import run_sweep
 from .sweep.store import check_replaces_same_run, warn
 from .sweep.study import MAX_POINTS, available_studies, load_study
+from .tdma_report import switch_lines
 
 PAPER_MODES = ("naive", "ops", "opa")
 ROUNDING_DB = 1e-12     # losses this close are equal up to rounding (a tie, not a winner)
@@ -278,6 +279,7 @@ def study_markdown(study, records, figure_path, base):
             rows.append([name, paper or "-"] + [format_estimate(ours[p], fmt)
                                                 for p in c["columns"]])
         lines += [markdown_table(header, rows), ""]
+    lines += switch_lines(study, records)
     lines += crossing_lines(study, records)
     lines += lowest_scheme_lines(study, records) + margin_lines(study, records)
     if study.notes:

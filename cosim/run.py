@@ -28,7 +28,7 @@ from .engines.blocks import BlocksEngine
 from .engines.fmu import FMUEngine
 from .engines.reference import CHUNK_CELLS, ReferenceEngine
 from .engines.ssp import SSPEngine
-from .losses import loss_windows, losses_db
+from .losses import loss_windows, losses_db, sum_rates
 from .realization import check_path
 
 SCHEMES = ("ideal", "naive", "ops", "opa")
@@ -177,6 +177,9 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
         raise ValueError(f"engine {engine!r} does not take the option(s) {', '.join(unknown)}; "
                          f"it takes {', '.join(accepted) or 'none'}")
     cfg = scenario.config
+    if cfg.K > 1 and not engine_class.tdma:
+        raise ValueError(f"engine {engine!r} runs one UE; K = {cfg.K} UEs (TDMA) run on the "
+                         f"engines {', '.join(e for e, c in ENGINES.items() if c.tdma)}")
     check_memory(cfg, len(modes))
     warn_if_never_acting(cfg)
     runner = engine_class(scenario, modes, lut if lut is not None else PhaseLUT.default(),
@@ -192,6 +195,8 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
         if progress:
             progress(done, cfg.realizations)
     windows = loss_windows(scenario)
+    if cfg.K > 1:
+        runner.extra["rates"] = sum_rates(power, windows)
     return Result(scenario, modes, first.t, first.p, first.fix_t, first.fix_y, first.r_hat,
                   power, losses_db(power, windows), windows, engine,
                   time.perf_counter() - start, runner.extra)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controller.schedule import slot_ues
 from ..physics import constants as k
 from ..physics.checks import check_choice, check_count, check_positive, check_vector
 from ..physics.datafiles import read_json
@@ -37,9 +38,10 @@ TRAJECTORY_KEYS = {
 }
 OPTIONAL_TRAJECTORY_KEYS = {"v0": 3, "center": 3, "t_start": "number", "t_end": "number"}
 SCENARIO_KEYS = ("name", "description", "trajectory", "duration", "parameters", "profiles",
-                 "windows")
+                 "windows", "ues")
 PROFILE_ENTRY_KEYS = ("duration", "parameters", "trajectory")
 MAX_STEPS = 1e12                # control steps of one run (far beyond any memory)
+COPY_OFFSET = (0.0, 8.0, 0.0)   # m: where a TDMA run repeats a UE kind, the repeat moves over
 
 
 def _refuse_unknown(where, data, known):
@@ -86,7 +88,7 @@ def check_trajectory(where, trajectory):
 def _check_scenario_file(path, data, profiles):
     if not isinstance(data, dict):
         raise ValueError(f"scenario file {path} lacks the key 'name' (it holds no JSON object)")
-    for key in ("name", "description", "trajectory"):
+    for key in ("name", "description") + (() if "ues" in data else ("trajectory",)):
         if key not in data:
             raise ValueError(f"scenario file {path} lacks the key {key!r}")
     _refuse_unknown(f"scenario file {path}", data, SCENARIO_KEYS)
@@ -136,6 +138,9 @@ class RunConfig:
     jitter: float = 0.0
     dropout: float = 0.0
     horizon: float = None
+    K: int = 1
+    slot: float = k.SLOT
+    switch_ahead: bool = True
 
     # default look-ahead cap: the FMU's 1 s, or ten fix periods when T_M is long
     HORIZON_PERIODS = 10
@@ -146,8 +151,10 @@ class RunConfig:
               "t_d_hat": ("s", ">= 0", MAX_TIME), "horizon": ("s", "> 0", None),
               "jitter": ("s", ">= 0", MAX_TIME), "sigma_n": ("m", ">= 0", k.MAX_COORDINATE),
               "frequency": ("Hz", "> 0", k.MAX_FREQUENCY), "p_tx": ("W", "> 0", None),
-              "q": ("", ">= 0", None), "dropout": ("", ">= 0", None)}
-    COUNTS = {"M": k.MAX_CELLS_PER_AXIS, "N": k.MAX_CELLS_PER_AXIS, "realizations": None}
+              "q": ("", ">= 0", None), "dropout": ("", ">= 0", None),
+              "slot": ("s", "> 0", MAX_TIME)}
+    COUNTS = {"M": k.MAX_CELLS_PER_AXIS, "N": k.MAX_CELLS_PER_AXIS, "realizations": None,
+              "K": k.MAX_UES}
 
     @classmethod
     def check_field(cls, name, value, label=None):
@@ -174,6 +181,10 @@ class RunConfig:
             if name == "dropout" and value >= 1:
                 raise ValueError(f"{label} must be a probability in [0, 1), got {value!r}")
             return value
+        if name == "switch_ahead":
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{label} must be true or false, got {value!r}")
+            return bool(value)
         if name in ("power", "reflection"):
             return check_choice(f"{name} model", value,
                                 POWER_MODELS if name == "power" else REFLECTION_MODELS)
@@ -254,19 +265,37 @@ class Scenario:
     config: RunConfig
     windows: dict = field(default_factory=dict)
     base_dir: Path = SCENARIO_DIR
+    ues: list = None    # TDMA: the UE kinds [(scenario name, trajectory, base_dir)], in turn
+
+    def ue_kinds(self):
+        """The trajectory (and its folder) of each of the run's K UEs: the scenario's ``ues``
+        in turn (UE k the (k - 1) mod len(ues)-th), or the scenario's own trajectory for all."""
+        kinds = self.ues or [(self.name, self.trajectory, self.base_dir)]
+        return [kinds[i % len(kinds)] for i in range(self.config.K)]
 
     @property
     def stochastic(self):
-        """True when the trajectory itself is random (a new path per realisation)."""
-        return self.trajectory["kind"] == "gauss-markov"
+        """True when a trajectory itself is random (a new path per realisation)."""
+        return any(tr["kind"] == "gauss-markov" for _, tr, _ in self.ue_kinds())
 
     def step_times(self):
         """Control instants t_k = k T, s, shape (K,)."""
         return np.arange(self.config.n_steps) * self.config.T
 
-    def motion(self, rng=None):
-        """The UE's drive: ("acceleration", x0 (6,), a (K, 3)) or ("position", p (K, 3))."""
-        tr, cfg, t = self.trajectory, self.config, self.step_times()
+    def motion(self, rng=None, ue=1):
+        """The drive of UE ``ue`` (1..K): ("acceleration", x0 (6,), a (K, 3)) or ("position",
+        p (K, 3)). The j-th repeat of a UE kind (j = (ue - 1) // len(kinds)) is displaced by j
+        COPY_OFFSET, so that no two UEs share a path."""
+        kind, x0, *drive = self._motion(rng, ue)
+        repeat = (ue - 1) // len(self.ues or [None])
+        if repeat:
+            x0 = x0 + repeat * np.asarray(COPY_OFFSET + ((0.0,) * 3 if kind == "acceleration"
+                                                         else ()))
+        return (kind, x0, *drive)
+
+    def _motion(self, rng, ue):
+        _, tr, base_dir = self.ue_kinds()[ue - 1]
+        cfg, t = self.config, self.step_times()
         kind = tr["kind"]
         if kind == "constant-acceleration":
             return "acceleration", np.asarray(tr["x0"], float), np.tile(np.asarray(tr["u"], float),
@@ -275,13 +304,13 @@ class Scenario:
             if kind == "car":
                 a = trajectories.car_acceleration(t, trajectories.load_car_parameters(tr["car"]))
             else:
-                a = trajectories.load_acceleration_csv(self.base_dir / tr["path"], t)
+                a = trajectories.load_acceleration_csv(base_dir / tr["path"], t)
             x0 = np.concatenate([tr["p0"], tr.get("v0", [0.0, 0.0, 0.0])])
             return "acceleration", x0, np.outer(a, tr["direction"])
         if kind == "drone":
             return "position", trajectories.drone_positions(t, tr["center"])
         if kind == "tii-csv":
-            _, p = trajectories.load_tii_csv(self.base_dir / tr["path"], tr.get("t_start", 29.0),
+            _, p = trajectories.load_tii_csv(base_dir / tr["path"], tr.get("t_start", 29.0),
                                              tr.get("t_end", 35.0), tr.get("center"), cfg.T)
             if len(p) < len(t):
                 raise ValueError(f"{tr['path']} covers {len(p) * cfg.T:g} s, the run needs "
@@ -292,18 +321,40 @@ class Scenario:
                 len(t), cfg.T, tr["alpha"], tr["sigma_beta"], tr["vbar"], tr["y0"], rng)
         raise ValueError(f"scenario {self.name}: unknown trajectory kind {kind!r}")
 
+    def ue_paths(self, T=None, rng=None):
+        """(t (K,), [p (K, 3)] per UE): control instants (s) and each UE's true path (m), drawn
+        in UE order (``rng`` drives the random trajectories); ``T`` overrides the step."""
+        scenario = self if T is None else with_overrides(self, T=T)
+        paths = []
+        for ue in range(1, scenario.config.K + 1):
+            motion = scenario.motion(rng, ue)
+            if motion[0] == "acceleration":
+                paths.append(integrate_motion(motion[1], motion[2], scenario.config.T)[0])
+            else:
+                paths.append(motion[1])
+        return scenario.step_times(), paths
+
     def true_positions(self, T=None, rng=None):
-        """(t (K,), p (K, 3)): control instants (s) and the true UE path (m).
+        """(t (K,), p (K, 3)): control instants (s) and the true path (m) of the UE that
+        receives at each step (the one the BS schedules: :func:`receiving_path`).
 
         ``T`` overrides the step; ``rng`` drives a random trajectory (Gauss-Markov).
         """
-        scenario = self if T is None else with_overrides(self, T=T)
-        motion = scenario.motion(rng)
-        if motion[0] == "acceleration":
-            p, _ = integrate_motion(motion[1], motion[2], scenario.config.T)
-        else:
-            p = motion[1]
-        return scenario.step_times(), p
+        t, paths = self.ue_paths(T, rng)
+        return t, receiving_path(self.config, t, paths)
+
+
+def receiving_ues(config, t):
+    """The UE (1..K) the BS serves at each time of ``t``: the round-robin schedule's slot."""
+    return slot_ues(t, config.K, config.slot)
+
+
+def receiving_path(config, t, paths):
+    """The path of the receiving UE, step by step, from the paths of every UE."""
+    if len(paths) == 1:
+        return paths[0]
+    ue = receiving_ues(config, t)
+    return np.stack(paths)[ue - 1, np.arange(len(t))]
 
 
 def with_overrides(scenario, **overrides):
@@ -337,9 +388,16 @@ def load_scenario(name, profile=DEFAULT_PROFILE, trajectory=None, **overrides):
     data = read_json(path, "scenario file")
     _check_scenario_file(path, data, profiles)
     specific = data.get("profiles", {}).get(profile, {})
-    check_trajectory(f"scenario file {path}", data["trajectory"])
-    traj = {**data["trajectory"], **specific.get("trajectory", {}), **(trajectory or {})}
-    check_trajectory(f"scenario {data['name']} ({profile})", traj)
+    ues = _ue_kinds(path, data, profile)
+    if ues and ("trajectory" in data or "trajectory" in specific or trajectory):
+        raise ValueError(f"scenario {data['name']}: a TDMA scenario's UEs follow the "
+                         "trajectories of its 'ues'; it takes no trajectory of its own")
+    if ues:
+        traj = ues[0][1]
+    else:
+        check_trajectory(f"scenario file {path}", data["trajectory"])
+        traj = {**data["trajectory"], **specific.get("trajectory", {}), **(trajectory or {})}
+        check_trajectory(f"scenario {data['name']} ({profile})", traj)
     params = {**profiles[profile]["parameters"], **data.get("parameters", {}),
               **specific.get("parameters", {})}
     for source in (data, specific):
@@ -351,4 +409,23 @@ def load_scenario(name, profile=DEFAULT_PROFILE, trajectory=None, **overrides):
         raise ValueError(f"unknown run parameter(s) {', '.join(sorted(unknown))}")
     windows = {w: tuple(span) for w, span in data.get("windows", {}).items()}
     return Scenario(data["name"], data["description"], profile, traj, RunConfig(**params),
-                    windows, path.parent)
+                    windows, path.parent, ues)
+
+
+def _ue_kinds(path, data, profile):
+    """The UE kinds of a TDMA scenario (its ``ues``: names of scenarios whose trajectories, for
+    the same profile, the UEs follow in turn), or None."""
+    if "ues" not in data:
+        return None
+    names = data["ues"]
+    if not (isinstance(names, list) and names and all(isinstance(n, str) for n in names)):
+        raise ValueError(f"scenario file {path}: 'ues' must be a non-empty list of scenario "
+                         "names")
+    kinds = []
+    for name in names:
+        if data_file(name, SCENARIO_DIR, "scenario") == path \
+                or "ues" in read_json(data_file(name, SCENARIO_DIR, "scenario"), "scenario"):
+            raise ValueError(f"scenario file {path}: ues: {name!r} is itself a TDMA scenario")
+        ue = load_scenario(name, profile)
+        kinds.append((ue.name, ue.trajectory, ue.base_dir))
+    return kinds

@@ -58,6 +58,11 @@ ORTHONORMAL_TOLERANCE = 1e-9         # RIS frame: unit length and orthogonality
 SLOT = 0.01                          # s: the round-robin schedule's slot length (`slot`)
 SLOT_TOLERANCE = 1e-9                # slots: a time this close below a boundary starts the slot
 MAX_UES = 16                         # K: the most UEs one controller serves
+# receiver noise of the sum rate log2(1 + P / N): thermal -174 dBm/Hz over 20 MHz, 7 dB noise
+# figure (a typical UE receiver; docs/physics.md, TDMA)
+NOISE_BANDWIDTH = 20e6               # Hz
+NOISE_FIGURE_DB = 7.0                # dB
+NOISE_DBM = -174.0 + 10.0 * float(np.log10(NOISE_BANDWIDTH)) + NOISE_FIGURE_DB   # -93.99 dBm
 
 # Kalman reference predictors (controller/kalman.py; the FMU's parameters of the same names)
 SIGMA_N = 0.0                        # m: localizer noise std the filters assume (R); 0: the floor

@@ -32,7 +32,7 @@ from ...physics import constants as k
 from ...physics.constants import MOD_LIMIT
 from ...plant.backscatter import dbm
 from ...plant.delay import delay_steps, delayed_index
-from ..realization import Realization, check_path, draw, realization_seeds
+from ..realization import Realization, check_path, draw_ues, realization_seeds
 from .predictions import KERNEL_FILE, predicted_positions
 from .reference import CACHE_CELLS, Plant
 
@@ -212,6 +212,7 @@ class BatchEngine:
     """
 
     name = "batch"
+    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut, workers=2):
         self.scenario, self.modes = scenario, modes
@@ -224,8 +225,11 @@ class BatchEngine:
         cfg, plant, modes = self.scenario.config, self.plant, self.modes
         drawn, series, keys = {}, [], []
         for r in rs:
-            t, p, fix_t, fix_y = draw(self.scenario, seeds[r])
-            r_hat = {m: predicted_positions(m, fix_y, fix_t, t, cfg) for m in modes[1:]}
+            drawn_ues = draw_ues(self.scenario, seeds[r])
+            t, p, (fix_t, fix_y) = drawn_ues.t, drawn_ues.p, drawn_ues.fixes[0]
+            r_hat = {m: drawn_ues.served_positions(
+                lambda y, y_time, m=m: predicted_positions(m, y, y_time, t, cfg))
+                for m in modes[1:]}
             r_hat["ideal"] = p
             drawn[r] = Realization(t, p, fix_t, fix_y, r_hat, {})
         for r in rs:

@@ -20,7 +20,8 @@ from ...plant.blocks import Block, System
 from ...plant.delay import DelayLine, delay_steps
 from ...plant.localizer import Localizer
 from ...plant.motion import AccelerationSource, PositionSource, UEMotion, integrate_motion
-from ..realization import Realization, check_path, realization_seeds
+from ...plant.tdma import FixBus, Scheduler
+from ..realization import Realization, check_path, localizer_seed_of, realization_seeds
 
 
 class ReferenceController(Block):
@@ -35,8 +36,9 @@ class ReferenceController(Block):
         super().__init__(name)
         self.controller = controller
         self.parameter("mode", controller.mode, "", "prediction mode")
-        self.input("y", "m", (3,), "latest fix")
-        self.input("y_time", "s", (), "its time stamp")
+        K = controller.K
+        self.input("y", "m", (3,) if K == 1 else (K, 3), "latest fix (of each UE)")
+        self.input("y_time", "s", () if K == 1 else (K,), "its time stamp")
         self.output("r_hat", "m", (3,), "position the setting is computed for")
         self.output("V", "V", (controller.geometry.size,), "varactor voltages")
         self.output("v_hat", "m/s", (3,), "velocity estimate")
@@ -74,7 +76,8 @@ def python_controller(cfg, lut):
     def make(mode, name):
         return ReferenceController(RISController(
             mode, cfg.T_M, cfg.t_d_hat, cfg.M, cfg.N, cfg.frequency, cfg.r_tx, lut=lut,
-            horizon=cfg.horizon, sigma_n=cfg.sigma_n), name=name)
+            horizon=cfg.horizon, sigma_n=cfg.sigma_n, K=cfg.K, slot=cfg.slot,
+            switch_ahead=cfg.switch_ahead), name=name)
     return make
 
 
@@ -104,50 +107,72 @@ def build_loop(scenario, modes, controller=None, lut=None, realization=0):
     """
     cfg = scenario.config
     lut = lut if lut is not None else PhaseLUT.default()
-    trajectory_rng, localizer_seed = realization_seeds(cfg)[realization]
     geometry = RISGeometry(cfg.M, cfg.N, cfg.frequency)
     controller = controller or python_controller(cfg, lut)
-    motion = scenario.motion(trajectory_rng)
-    path = integrate_motion(motion[1], motion[2], cfg.T)[0] if motion[0] == "acceleration" \
-        else motion[1]
-    check_path(scenario, scenario.step_times(), path)    # before any block computes with it
-    if motion[0] == "acceleration":
-        blocks = [AccelerationSource(motion[2]), UEMotion(motion[1], cfg.T)]
-        links = [("accel.u", "ue.u")]
-    else:
-        blocks, links = [PositionSource(motion[1])], []
-    blocks.append(Localizer(cfg.n_steps, cfg.T, cfg.T_M, cfg.sigma_n, localizer_seed,
-                            cfg.jitter, cfg.dropout))
-    links.append(("ue.p", "localizer.p"))
+    blocks, links = ue_blocks(scenario, realization)
+    receiving, fixes = ("ue.p", "localizer") if cfg.K == 1 else ("scheduler.p", "fixes")
     channel = Channel(geometry, cfg.r_tx, cfg.p_tx, cfg.q)
     settings = {"r_hat": ("m", (3,)), "V": ("V", (geometry.size,))}
     for m in modes:
         if m == "ideal":
             blocks += [IdealController(geometry, cfg.r_tx, lut, name="ideal_controller"),
                        DelayLine(0, settings, name="ideal_delay")]
-            links.append(("ue.p", "ideal_controller.p"))
+            links.append((receiving, "ideal_controller.p"))
         else:
             blocks += [controller(m, f"{m}_controller"),
                        DelayLine(delay_steps(cfg.t_d, cfg.T), settings, name=f"{m}_delay")]
-            links += [("localizer.y", f"{m}_controller.y"),
-                      ("localizer.y_time", f"{m}_controller.y_time")]
+            links += [(f"{fixes}.y", f"{m}_controller.y"),
+                      (f"{fixes}.y_time", f"{m}_controller.y_time")]
         blocks.append(Backscatter(channel, cfg.power, cfg.reflection, name=f"{m}_backscatter"))
         links += [(f"{m}_controller.r_hat", f"{m}_delay.r_hat"),
                   (f"{m}_controller.V", f"{m}_delay.V"),
                   (f"{m}_delay.r_hat", f"{m}_backscatter.r_hat"),
-                  (f"{m}_delay.V", f"{m}_backscatter.V"), ("ue.p", f"{m}_backscatter.p")]
+                  (f"{m}_delay.V", f"{m}_backscatter.V"), (receiving, f"{m}_backscatter.p")]
     return System(blocks, links)
+
+
+def ue_blocks(scenario, realization=0):
+    """The UEs and their localizers as blocks and links: ``accel`` + ``ue`` (UE motion) or
+    ``ue`` (a position source), then ``localizer``; with K > 1 UEs (TDMA) the same per UE k
+    (``ue<k>``, ``localizer<k>``, ...) and ``scheduler`` (the receiving UE, output ``p``) and
+    ``fixes`` (the fixes as arrays, outputs ``y`` and ``y_time``)."""
+    cfg = scenario.config
+    trajectory_rng, localizer_seed = realization_seeds(cfg)[realization]
+    blocks, links = [], []
+    for ue in range(1, cfg.K + 1):
+        suffix = "" if cfg.K == 1 else str(ue)
+        motion = scenario.motion(trajectory_rng, ue)
+        path = integrate_motion(motion[1], motion[2], cfg.T)[0] \
+            if motion[0] == "acceleration" else motion[1]
+        check_path(scenario, scenario.step_times(), path)  # before any block computes with it
+        if motion[0] == "acceleration":
+            blocks += [AccelerationSource(motion[2], name=f"accel{suffix}"),
+                       UEMotion(motion[1], cfg.T, name=f"ue{suffix}")]
+            links.append((f"accel{suffix}.u", f"ue{suffix}.u"))
+        else:
+            blocks.append(PositionSource(motion[1], name=f"ue{suffix}"))
+        blocks.append(Localizer(cfg.n_steps, cfg.T, cfg.T_M, cfg.sigma_n,
+                                localizer_seed_of(localizer_seed, ue), cfg.jitter, cfg.dropout,
+                                name=f"localizer{suffix}"))
+        links.append((f"ue{suffix}.p", f"localizer{suffix}.p"))
+    if cfg.K > 1:
+        blocks += [Scheduler(cfg.K, cfg.slot), FixBus(cfg.K)]
+        for ue in range(1, cfg.K + 1):
+            links += [(f"ue{ue}.p", f"scheduler.p{ue}"), (f"localizer{ue}.y", f"fixes.y{ue}"),
+                      (f"localizer{ue}.y_time", f"fixes.y_time{ue}")]
+    return blocks, links
 
 
 def run_loop(system, scenario, modes):
     """Step ``system`` (from :func:`build_loop`) over the run; the recorded true path, fixes,
     predictions and powers as a :class:`~ris_predictive_control.cosim.realization.Realization`."""
     cfg = scenario.config
-    record = (["ue.p", "localizer.y", "localizer.y_time"]
+    receiving, fixes = ("ue.p", "localizer") if cfg.K == 1 else ("scheduler.p", "localizer1")
+    record = ([receiving, f"{fixes}.y", f"{fixes}.y_time"]
               + [f"{m}_backscatter.P" for m in modes] + [f"{m}_controller.r_hat" for m in modes])
     out = system.run(cfg.n_steps, cfg.T, record)
-    fix_t, first = np.unique(out["localizer.y_time"], return_index=True)
-    return Realization(out["t"], out["ue.p"], fix_t, out["localizer.y"][first],
+    fix_t, first = np.unique(out[f"{fixes}.y_time"], return_index=True)
+    return Realization(out["t"], out[receiving], fix_t, out[f"{fixes}.y"][first],
                        {m: out[f"{m}_controller.r_hat"] for m in modes},
                        {m: out[f"{m}_backscatter.P"] for m in modes})
 
@@ -158,6 +183,7 @@ class BlocksEngine:
     :func:`~ris_predictive_control.cosim.run.simulate`."""
 
     name = "blocks"
+    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut):
         self.scenario, self.modes, self.lut = scenario, modes, lut

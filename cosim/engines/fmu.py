@@ -328,6 +328,7 @@ class FMUEngine:
     """
 
     name = "fmu"
+    tdma = False     # runs one UE only (K = 1)
 
     def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None):
         self.scenario, self.modes, self.lut = scenario, modes, lut

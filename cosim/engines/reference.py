@@ -17,7 +17,7 @@ from ...physics.cell import reflection_coefficient
 from ...physics.geometry import RISGeometry
 from ...plant.backscatter import Channel, dbm, reflected
 from ...plant.delay import delay_steps, delayed_index
-from ..realization import Realization, draw, realization_seeds
+from ..realization import Realization, draw_ues, realization_seeds
 
 CHUNK_CELLS = 1 << 21       # steps x cells per chunk of the power computation
 CACHE_CELLS = 1 << 23       # keep the true-UE terms of a run up to this many steps x cells
@@ -75,6 +75,7 @@ class ReferenceEngine:
     :func:`~ris_predictive_control.cosim.run.simulate`."""
 
     name = "reference"
+    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut):
         self.scenario, self.modes = scenario, modes
@@ -87,9 +88,11 @@ class ReferenceEngine:
         applied = delayed_index(cfg.n_steps, delay_steps(cfg.t_d, cfg.T))
         key = None if self.scenario.stochastic else "trajectory"
         for r, seeds in enumerate(realization_seeds(cfg)):
-            t, p, fix_t, fix_y = draw(self.scenario, seeds)
-            r_hat = {m: p if m == "ideal" else predicted_positions(m, fix_y, fix_t, t, cfg)
-                     for m in self.modes}
+            drawn = draw_ues(self.scenario, seeds)
+            t, p, (fix_t, fix_y) = drawn.t, drawn.p, drawn.fixes[0]
+            r_hat = {m: p if m == "ideal" else drawn.served_positions(
+                lambda y, y_time, m=m: predicted_positions(m, y, y_time, t, cfg))
+                for m in self.modes}
             r_eff = {m: p if m == "ideal" else r_hat[m][applied] for m in self.modes}
             power = {m: np.empty(cfg.n_steps) for m in self.modes}
             for s, terms in self.plant.chunks(p, key):

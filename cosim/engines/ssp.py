@@ -92,6 +92,7 @@ class SSPEngine:
     """
 
     name = "ssp"
+    tdma = False     # runs one UE only (K = 1)
 
     def __init__(self, scenario, modes, lut, localizer="replay"):
         self.scenario, self.modes, self.localizer = scenario, modes, localizer

@@ -27,7 +27,8 @@ from tqdm import tqdm
 from ...controller import kalman
 from ...physics.checks import check_choice, check_count
 from ..files import output_folder
-from ..losses import loss_series, loss_windows, peak_losses, realization_losses
+from ..losses import (loss_series, loss_windows, peak_losses, realization_losses,
+                      realization_rates)
 from ..run import ENGINES, PARALLEL_OPTIONS, simulate
 from ..scenarios import load_scenario
 from .store import (RESULTS_FILE, append_record, check_output_files, check_replaces_same_run,
@@ -67,6 +68,10 @@ def run_point(study_data, params, engine="reference"):
                                 for w, values in per[m].items()} for m in study.modes},
         "wall_s": time.perf_counter() - start,
     }
+    if scenario.config.K > 1:       # TDMA: the spectral efficiency of every realization
+        rates = realization_rates(result.power_dbm, loss_windows(scenario))
+        record["rates"] = {m: {w: [finite_or_none(v) for v in values]
+                               for w, values in per.items()} for m, per in rates.items()}
     if study.series:
         series = loss_series(result.power_dbm, scenario.config.T, study.series["every"])
         record["series"] = {m: v if m == "t" else [finite_or_none(x) for x in v]
