@@ -164,8 +164,8 @@ def _channel_step_us(steps, repeat):
 def _runs(refs):
     """Value references as fmi2_bench's lists: runs of consecutive ones as first-last.
 
-    >>> _runs([22, 23, 24, 8])
-    '22-24,8'
+    >>> _runs([1000, 1001, 1002, 1050])
+    '1000-1002,1050'
     """
     parts, first = [], 0
     for i in range(1, len(refs) + 1):
@@ -200,7 +200,10 @@ def _fmi2_c_step(unzipdir, model, M, N, steps, repeat, min_s, embed=None):
     """fmi2_bench on an extracted FMI 2 FMU (ours or the peer): its JSON; ``embed`` is
     (libpython, environment) for the peer. RuntimeError with what the driver printed."""
     refs = {v.name: v.valueReference for v in model.modelVariables}
-    inputs = [refs[name] for name in ("y[1]", "y[2]", "y[3]", "y_time")]
+    # UE 1's inputs (ours has those of FMI 2's 4 UEs, y[k,i] and y_time[k]; the peer one UE's)
+    names = (("y[1,1]", "y[1,2]", "y[1,3]", "y_time[1]") if "y_time[1]" in refs
+             else ("y[1]", "y[2]", "y[3]", "y_time"))
+    inputs = [refs[name] for name in names]
     outputs = [refs[f"r_hat[{i}]"] for i in (1, 2, 3)] + [
         refs[f"V[{m},{n}]"] for m in range(1, M + 1) for n in range(1, N + 1)]
     preload = ["--preload", embed[0]] if embed else []

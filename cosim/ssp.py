@@ -126,14 +126,17 @@ def _scalars(name, n):
 
 
 CELLS = [f"V[{m + 1},{n + 1}]" for m in range(FMI2_M) for n in range(FMI2_N)]
+FIX = _scalars("y", 3) + ["y_time"]
+# the controller's inputs of UE 1 (it has those of FMI2_K UEs; K = 1 uses the first)
+UE1_FIX = [f"y[1,{i + 1}]" for i in range(3)] + ["y_time[1]"]
 # (from component, its connector) -> (to component, its connector), one per scalar
 CONNECTIONS = ([("trajectory", c, "localizer", c) for c in _scalars("p", 3)]
                + [("trajectory", c, "channel", c) for c in _scalars("p", 3)]
-               + [("localizer", c, "controller", c) for c in _scalars("y", 3) + ["y_time"]]
+               + [("localizer", c, "controller", d) for c, d in zip(FIX, UE1_FIX)]
                + [("controller", c, "channel", c) for c in _scalars("r_hat", 3) + CELLS])
-OUTPUTS = {"trajectory": _scalars("p", 3), "localizer": _scalars("y", 3) + ["y_time"],
+OUTPUTS = {"trajectory": _scalars("p", 3), "localizer": FIX,
            "controller": _scalars("r_hat", 3) + CELLS, "channel": ["P_r", "P_ideal", "loss"]}
-INPUTS = {"localizer": _scalars("p", 3), "controller": _scalars("y", 3) + ["y_time"],
+INPUTS = {"localizer": _scalars("p", 3), "controller": UE1_FIX,
           "channel": _scalars("p", 3) + _scalars("r_hat", 3) + CELLS, "trajectory": []}
 
 

@@ -2,9 +2,11 @@
 
 This is the path many users try first: no plant, no master of our own - just the FMU, a CSV of
 fixes and fmpy. ``ue1_fixes.csv`` holds the fixes of UE1 (profile ``paper-fit``, sigma_n =
-0.1 m, seed 0): columns ``time``, ``y[1]``, ``y[2]``, ``y[3]`` (m) and ``y_time`` (s). Each fix
-appears twice at its instant - the value before and after - which fmpy reads as a step (an
-input event), so the inputs are held between fixes like a sample-and-hold.
+0.1 m, seed 0): columns ``time``, ``y[1]``, ``y[2]``, ``y[3]`` (m) and ``y_time`` (s), the
+localizer's outputs; they feed the FMU's inputs of UE 1, ``y[1,1..3]`` and ``y_time[1]`` (the FMI 2
+FMU has the inputs of 4 UEs; with K = 1 it serves UE 1). Each fix appears twice at its instant -
+the value before and after - which fmpy reads as a step (an input event), so the inputs are held
+between fixes like a sample-and-hold.
 
 Timing note: ``simulate_fmu`` applies the inputs at t_k, calls ``doStep(t_k, T)`` and records the
 outputs at t_k + T. The controller's outputs are the setting for the FMU's current time from the
@@ -53,8 +55,9 @@ def run(mode="opa", fmi_version=2, fixes=FIXES, stop_time=1.5, step=1e-3):
     """Simulate the FMU with ``simulate_fmu``; returns fmpy's structured result array
     (``time`` and the outputs ``r_hat[1..3]`` (m), ``T_A`` (s))."""
     if fmi_version != 2:
-        raise ValueError("this example feeds scalar inputs y[1..3]: use the FMI 2 FMU")
+        raise ValueError("this example feeds scalar inputs y[1,1..3]: use the FMI 2 FMU")
     signals = read_csv(fixes)
+    signals.dtype.names = ("time", "y[1,1]", "y[1,2]", "y[1,3]", "y_time[1]")   # UE 1's inputs
     outputs = ["r_hat[1]", "r_hat[2]", "r_hat[3]", "T_A"]
     return simulate_fmu(str(fmu_path(fmi_version)), start_time=0.0, stop_time=stop_time,
                         step_size=step, output_interval=step, input=signals,

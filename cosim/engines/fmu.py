@@ -159,7 +159,7 @@ class ControllerFMU:
         except BaseException:
             self.fmu.freeInstance()          # a refused set-up leaves no instance behind
             raise
-        self._fix = _Buffer(self._refs("y", 3) + self._refs("y_time", 1), 4)
+        self._fix = _Buffer(self._fix_refs(), 4)
         self._outputs = _Buffer(self._refs("r_hat", 3) + self._refs("V", self.size), 3 + self.size)
         self._r_hat, self._V = self._outputs.values[:3], self._outputs.values[3:]
         self._bind_step_calls()
@@ -186,6 +186,14 @@ class ControllerFMU:
 
     def _failed(self, index, status):
         raise FMICallException(function=self._names[index], status=status)
+
+    def _fix_refs(self):
+        """UE 1's inputs: the FMI 3 arrays y, y_time (K = 1) or the FMI 2 scalars y[1,1..3],
+        y_time[1] (an FMU with one UE's scalars y[1..3], y_time, as the pythonfmu peer: those)."""
+        if "y_time[1]" in self._vars:
+            names = ("y[1,1]", "y[1,2]", "y[1,3]", "y_time[1]")
+            return [self._vars[n].valueReference for n in names]
+        return self._refs("y", 3) + self._refs("y_time", 1)
 
     def _refs(self, name, count):
         """Value references of a scalar or FMI 3 array variable, or of the FMI 2 scalars

@@ -98,10 +98,17 @@
     <Float64 name="ca_ladder" valueReference="56" causality="parameter" variability="fixed" unit="m/s3" min="0" start="2 6 20 60 200" description="adaptive: reference jerks of the bank's CA filters">
       <Dimension start="5"/>
     </Float64>
-    <Float64 name="y" valueReference="22" causality="input" variability="discrete" unit="m" start="0 0 0" description="Latest localizer fix">
+    <UInt64 name="K" valueReference="60" causality="structuralParameter" variability="fixed" min="1" max="16" start="1" description="Number of UEs served in TDMA (the rows of y, y_time)"/>
+    <Float64 name="slot" valueReference="61" causality="parameter" variability="tunable" unit="s" min="0" start="0.01" description="Slot length of the built-in round-robin schedule (UE k+1 in slot k mod K)"/>
+    <Boolean name="switch_ahead" valueReference="62" causality="parameter" variability="tunable" start="true" description="true: the setting computed at t is for the UE scheduled at t + t_d_hat (ready when its slot starts); false: for the UE scheduled at t"/>
+    <Float64 name="y" valueReference="1000" causality="input" variability="discrete" unit="m" start="0 0 0" description="Latest localizer fix of each UE, row k-1 for UE k (a UE is screened once its row or y_time was set; start values for K = 1)">
+      <Dimension valueReference="60"/>
       <Dimension start="3"/>
     </Float64>
-    <Float64 name="y_time" valueReference="8" causality="input" variability="discrete" unit="s" start="0" description="Time stamp of the fix y; a change marks a new fix"/>
+    <Float64 name="y_time" valueReference="1050" causality="input" variability="discrete" unit="s" start="0" description="Time stamps of the fixes y; a change marks a new fix (start value for K = 1)">
+      <Dimension valueReference="60"/>
+    </Float64>
+    <Int64 name="ue" valueReference="63" causality="input" variability="discrete" start="0" description="The UE (1..K) the setting computed now is for, named by a master that schedules the UEs itself; 0: the built-in round-robin schedule decides"/>
     <Float64 name="V" valueReference="100" causality="output" variability="discrete" initial="calculated" unit="V" description="Varactor voltages, row-major: V[m, n] for the cell (m, n)">
       <Dimension valueReference="4"/>
       <Dimension valueReference="5"/>
@@ -120,16 +127,18 @@
       <Dimension start="3"/>
     </Float64>
     <Boolean name="valid" valueReference="36" causality="output" variability="discrete" initial="calculated" description="True when the outputs are the prediction from the inputs as set (false: a rejected fix, no fix yet, or the look-ahead capped at horizon)"/>
+    <Int64 name="ue_served" valueReference="64" causality="output" variability="discrete" initial="calculated" description="The UE the outputs are for"/>
   </ModelVariables>
 
   <ModelStructure>
-    <Output valueReference="100" dependencies="22 8"/>
-    <Output valueReference="25" dependencies="22 8"/>
-    <Output valueReference="28" dependencies="22 8"/>
-    <Output valueReference="31" dependencies="22 8"/>
-    <Output valueReference="9" dependencies="22 8"/>
-    <Output valueReference="36" dependencies="22 8"/>
-    <Output valueReference="37" dependencies="22 8"/>
+    <Output valueReference="100" dependencies="1000 1050 63"/>
+    <Output valueReference="25" dependencies="1000 1050 63"/>
+    <Output valueReference="28" dependencies="1000 1050 63"/>
+    <Output valueReference="31" dependencies="1000 1050 63"/>
+    <Output valueReference="9" dependencies="1000 1050 63"/>
+    <Output valueReference="36" dependencies="1000 1050 63"/>
+    <Output valueReference="37" dependencies="1000 1050 63"/>
+    <Output valueReference="64" dependencies="1000 1050 63"/>
     <InitialUnknown valueReference="100"/>
     <InitialUnknown valueReference="25"/>
     <InitialUnknown valueReference="28"/>
@@ -137,6 +146,7 @@
     <InitialUnknown valueReference="9"/>
     <InitialUnknown valueReference="36"/>
     <InitialUnknown valueReference="37"/>
+    <InitialUnknown valueReference="64"/>
   </ModelStructure>
 
 </fmiModelDescription>

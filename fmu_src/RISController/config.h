@@ -16,6 +16,10 @@
 /* FMI 2 has one scalar variable per element, so its array sizes are fixed */
 #define FMI2_M 30
 #define FMI2_N 30
+#define FMI2_K 4      /* UEs whose inputs FMI 2 exposes (K may be smaller) */
+
+#define MAX_UES 16    /* K of FMI 3 */
+#define DEFAULT_SLOT 0.01   /* s: the round-robin schedule's slot */
 
 typedef unsigned int ValueReference;
 
@@ -29,13 +33,11 @@ enum {
     vr_N = 5,
     vr_f = 6,
     vr_lut_file = 7,
-    vr_y_time = 8,
     vr_T_A = 9,
     vr_r_tx = 10,
     vr_ris_normal = 13,
     vr_ris_axis_m = 16,
     vr_ris_axis_n = 19,
-    vr_y = 22,
     vr_r_hat = 25,
     vr_v_hat = 28,
     vr_a_hat = 31,
@@ -56,8 +58,22 @@ enum {
     vr_anchor_cv = 50,
     vr_cv_ladder = 51,
     vr_ca_ladder = 56,
-    vr_V = 100
+    vr_K = 60,
+    vr_slot = 61,
+    vr_switch_ahead = 62,
+    vr_ue = 63,
+    vr_ue_served = 64,
+    vr_V = 100,
+    /* after V's FMI 2 elements (100 .. 100 + FMI2_M * FMI2_N - 1) */
+    vr_y = 1000,        /* FMI 2: UE k's coordinate i at vr_y + 3 (k - 1) + (i - 1) */
+    vr_y_time = 1050    /* FMI 2: UE k's at vr_y_time + (k - 1) */
 };
+
+/* one UE's fix screen and estimator */
+typedef struct {
+    FixScreen screen;
+    Estimator estimator;
+} UeTrack;
 
 typedef struct {
     PredictionMode mode;
@@ -65,11 +81,17 @@ typedef struct {
     uint64_t M, N;
     double r_tx[3], ris_normal[3], ris_axis_m[3], ris_axis_n[3];
     char *lut_file;
-    double y[3], y_time;
-    bool inputsSet;   /* y or y_time set since instantiation: the start values are no fix */
+    uint64_t K;       /* UEs */
+    double slot;
+    bool switch_ahead;   /* serve the UE scheduled at t + t_d_hat, not at t */
+    int64_t ue;          /* input: the UE to serve (0: the schedule decides) */
+    int64_t ue_served;
+    int64_t ueWarned;    /* the bad ue last warned about (0: none since a good one) */
+    double y[3 * MAX_UES], y_time[MAX_UES];   /* row k - 1: UE k's fix */
+    bool inputsSet[MAX_UES];   /* UE k's y or y_time set: its start values are no fix */
     KalmanOptions kalman;
-    FixScreen screen;
-    Estimator estimator;
+    UeTrack *tracks;       /* K of them once configured (trackCount) */
+    size_t trackCount;
     Prediction prediction;
     bool valid;       /* the outputs are the prediction from the inputs as set */
     bool held;        /* the last prediction was not finite: the outputs are held */
@@ -84,5 +106,7 @@ typedef struct {
 
 size_t cellCount(const ModelData *d);
 void attachBuffers(ModelData *d);
+/* the served UE's estimator; NULL before the tracks are allocated */
+Estimator *servedEstimator(ModelData *d);
 
 #endif /* CONFIG_H */

@@ -4,13 +4,13 @@ set(MODEL_SOURCES
     RISController/geometry.c RISController/fixes.c RISController/observer.c
     RISController/kalman_filter.c RISController/imm.c RISController/adaptive.c
     RISController/kalman.c RISController/predictor.c RISController/beamformer.c
-    RISController/lut.c)
+    RISController/lut.c RISController/schedule.c)
 set(MODEL_HEADERS
     RISController/config.h RISController/constants.h RISController/geometry.h
     RISController/fixes.h RISController/observer.h RISController/kalman_filter.h
     RISController/imm.h RISController/adaptive.h RISController/kalman.h
     RISController/predictor.h RISController/beamformer.h RISController/lut.h
-    RISController/phase.h)
+    RISController/phase.h RISController/schedule.h)
 set(MODEL_RESOURCES "${RIS_LUT_FILE}=lut.csv")
 set(MODEL_CELL_CAUSALITY output)
 set(MODEL_CELL_VR 100)

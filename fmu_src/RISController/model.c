@@ -7,6 +7,7 @@
 #include "cosimulation.h"
 #include "datafile.h"
 #include "model.h"
+#include "schedule.h"
 
 void setStartValues(ModelInstance *comp) {
     static const double rTx[3] = DEFAULT_R_TX, normal[3] = DEFAULT_RIS_NORMAL,
@@ -22,6 +23,10 @@ void setStartValues(ModelInstance *comp) {
     d->outlier_gate = DEFAULT_OUTLIER_GATE;
     d->M = DEFAULT_M;
     d->N = DEFAULT_N;
+    d->K = 1;
+    d->slot = DEFAULT_SLOT;
+    d->switch_ahead = true;
+    d->ue_served = 1;
     memcpy(d->r_tx, rTx, sizeof(rTx));
     memcpy(d->ris_normal, normal, sizeof(normal));
     memcpy(d->ris_axis_m, axisM, sizeof(axisM));
@@ -48,6 +53,12 @@ static Status validateParameters(ModelInstance *comp) {
         logError(comp, "M and N must be in 1..%d with M * N <= %d, got M = %llu, N = %llu.",
                  MAX_CELLS_PER_AXIS, MAX_CELLS, (unsigned long long)d->M,
                  (unsigned long long)d->N);
+    } else if (d->K < 1 || d->K > MAX_UES
+               || (comp->fmiVersion == FMIVersion2 && d->K > FMI2_K)) {
+        logError(comp, "K must be in 1..%d, got %llu.",
+                 comp->fmiVersion == FMIVersion2 ? FMI2_K : MAX_UES, (unsigned long long)d->K);
+    } else if (!(d->slot > 0.0) || !isfinite(d->slot)) {
+        logError(comp, "slot must be a positive number of seconds, got %g.", d->slot);
     } else if (orientation) {
         logError(comp, "Invalid RIS orientation: %s (tolerance %g).", orientation,
                  ORTHONORMAL_TOLERANCE);
@@ -76,12 +87,35 @@ static void fallbackSetting(ModelData *d) {
     d->valid = false;
 }
 
-/* only once configured: the buffers then match M and N */
+/* only once configured: the buffers then match M and N, the tracks K */
 static void resetRun(ModelData *d) {
-    estimatorReset(&d->estimator, d->mode, d->T_M, &d->kalman);
-    memset(&d->screen, 0, sizeof(d->screen));
+    for (size_t k = 0; k < d->trackCount; k++) {
+        estimatorReset(&d->tracks[k].estimator, d->mode, d->T_M, &d->kalman);
+        memset(&d->tracks[k].screen, 0, sizeof(d->tracks[k].screen));
+    }
     fallbackSetting(d);
     d->held = false;
+    d->ue_served = 1;
+    d->ueWarned = 0;
+}
+
+/* a fix screen and an estimator per UE */
+static Status allocateTracks(ModelInstance *comp) {
+    ModelData *d = &comp->modelData;
+    UeTrack *tracks;
+
+    if (d->trackCount == d->K) {
+        return OK;
+    }
+    tracks = allocateMemory(comp, (size_t)d->K, sizeof(UeTrack));
+    if (!tracks) {
+        logError(comp, "Out of memory for the tracks of %llu UEs.", (unsigned long long)d->K);
+        return Error;
+    }
+    freeMemory(comp, d->tracks);
+    d->tracks = tracks;
+    d->trackCount = (size_t)d->K;
+    return OK;
 }
 
 Status configure(ModelInstance *comp) {
@@ -90,7 +124,7 @@ Status configure(ModelInstance *comp) {
     double *buffer;
     size_t L, n;
 
-    if (validateParameters(comp) != OK) {
+    if (validateParameters(comp) != OK || allocateTracks(comp) != OK) {
         return Error;
     }
     n = cellCount(d);
@@ -108,8 +142,9 @@ Status configure(ModelInstance *comp) {
     resetRun(d);
     d->isConfigured = true;
     comp->isDirtyValues = true;
-    logEvent(comp, "Configured %llu x %llu cells at %g Hz, mode %d, LUT of %zu bins from %s.",
-             (unsigned long long)d->M, (unsigned long long)d->N, d->f, (int)d->mode, L,
+    logEvent(comp, "Configured %llu x %llu cells at %g Hz, mode %d, %llu UE(s), LUT of %zu bins "
+             "from %s.", (unsigned long long)d->M, (unsigned long long)d->N, d->f, (int)d->mode,
+             (unsigned long long)d->K, L,
              d->lut_file && *d->lut_file ? d->lut_file : "resources/" LUT_FILE_NAME);
     if (d->horizon < d->T_M) {
         logWarning(comp, "horizon = %g s is shorter than T_M = %g s: the look-ahead will be "
@@ -130,22 +165,26 @@ Status startRun(ModelInstance *comp) {
     return status;
 }
 
-/* the newest inputs -> a fix, or a rejection (a Warning the first time they are seen) */
-static Status screenFix(ModelInstance *comp) {
+/* UE k's newest inputs -> a fix, or a rejection (a Warning the first time they are seen) */
+static Status screenFix(ModelInstance *comp, size_t k) {
     ModelData *d = &comp->modelData;
     const FixRules rules = {d->T_M, d->horizon, d->outlier_gate};
-    char detail[128] = "";
+    const double *y = d->y + 3 * k, yTime = d->y_time[k];
+    UeTrack *track = &d->tracks[k];
+    char detail[128] = "", who[16] = "";
     double residual = 0.0;
-    FixVerdict verdict = takeFix(&d->screen, &d->estimator, &rules, d->y, d->y_time,
+    FixVerdict verdict = takeFix(&track->screen, &track->estimator, &rules, y, yTime,
                                  comp->time, &residual);
 
     if (verdict == FixUnchanged || verdict == FixNewest) {
         return OK;
     }
+    if (d->K > 1) {
+        snprintf(who, sizeof(who), "UE %zu: ", k + 1);
+    }
     if (verdict == FixAccepted) {
-        logEvent(comp, "t = %.17g s: fix %zu, y = (%.17g, %.17g, %.17g) m at y_time = %.17g s.",
-                 comp->time, estimatorCount(&d->estimator), d->y[0], d->y[1], d->y[2],
-                 d->y_time);
+        logEvent(comp, "t = %.17g s: %sfix %zu, y = (%.17g, %.17g, %.17g) m at y_time = %.17g s.",
+                 comp->time, who, estimatorCount(&track->estimator), y[0], y[1], y[2], yTime);
         return OK;
     }
     if (verdict == FixOutlier) {
@@ -156,29 +195,57 @@ static Status screenFix(ModelInstance *comp) {
     } else if (verdict == FixInFuture) {
         snprintf(detail, sizeof(detail), " (%.17g s)", comp->time);
     }
-    if (estimatorCount(&d->estimator) > 0) {
-        logWarning(comp, "t = %.17g s: fix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
+    if (estimatorCount(&track->estimator) > 0) {
+        logWarning(comp, "t = %.17g s: %sfix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
                    "rejected: %s%s; the outputs extrapolate the fix at %.17g s (valid = false).",
-                   comp->time, d->y[0], d->y[1], d->y[2], d->y_time, fixVerdictText(verdict),
-                   detail, estimatorNewestTime(&d->estimator));
+                   comp->time, who, y[0], y[1], y[2], yTime, fixVerdictText(verdict), detail,
+                   estimatorNewestTime(&track->estimator));
     } else {
-        logWarning(comp, "t = %.17g s: fix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
-                   "rejected: %s%s; no fix accepted yet (valid = false).", comp->time, d->y[0],
-                   d->y[1], d->y[2], d->y_time, fixVerdictText(verdict), detail);
+        logWarning(comp, "t = %.17g s: %sfix y = (%.17g, %.17g, %.17g) m at y_time = %.17g s "
+                   "rejected: %s%s; no fix accepted yet (valid = false).", comp->time, who,
+                   y[0], y[1], y[2], yTime, fixVerdictText(verdict), detail);
     }
     return Warning;
 }
 
+/* the UE the setting computed now is for: the input ue, else the schedule's (a Warning the
+   first time a bad ue is seen) */
+static Status chooseUe(ModelInstance *comp) {
+    ModelData *d = &comp->modelData;
+
+    if (d->ue >= 1 && (uint64_t)d->ue <= d->K) {
+        d->ue_served = d->ue;
+        d->ueWarned = 0;
+        return OK;
+    }
+    d->ue_served = slotUe(d->switch_ahead ? comp->time + d->t_d_hat : comp->time, d->K,
+                          d->slot);
+    if (d->ue == 0) {
+        d->ueWarned = 0;
+        return OK;
+    }
+    if (d->ue == d->ueWarned) {
+        return OK;
+    }
+    d->ueWarned = d->ue;
+    logWarning(comp, "t = %.17g s: ue = %lld is not 0 (the schedule) or a UE in 1..%llu; the "
+               "round-robin schedule serves UE %lld.", comp->time, (long long)d->ue,
+               (unsigned long long)d->K, (long long)d->ue_served);
+    return Warning;
+}
+
+/* the setting for the served UE */
 static Status computeOutputs(ModelInstance *comp) {
     ModelData *d = &comp->modelData;
     const bool wasCapped = d->prediction.capped, wasValid = d->valid;
+    const UeTrack *track = &d->tracks[d->ue_served - 1];
     Prediction p;
 
-    if (estimatorCount(&d->estimator) == 0) {
+    if (estimatorCount(&track->estimator) == 0) {
         fallbackSetting(d);
         return OK;
     }
-    predict(&d->estimator, d->t_d_hat, d->horizon, comp->time, &p);
+    predict(&track->estimator, d->t_d_hat, d->horizon, comp->time, &p);
     if (!(fabs(p.r_hat[0]) <= MAX_COORDINATE) || !(fabs(p.r_hat[1]) <= MAX_COORDINATE)
         || !(fabs(p.r_hat[2]) <= MAX_COORDINATE) || !isfinite(p.T_A)
         || !isfinite(p.r_hat_std[0]) || !isfinite(p.r_hat_std[1])
@@ -198,16 +265,16 @@ static Status computeOutputs(ModelInstance *comp) {
     d->prediction = p;
     d->fallbackCells += beamformerVoltages(&d->geometry, d->distTx, d->prediction.r_hat,
                                            &d->lut, d->V);
-    d->valid = d->screen.inputIsFix && !p.capped;
+    d->valid = track->screen.inputIsFix && !p.capped;
     if (p.capped && !wasCapped) {
         logWarning(comp, "t = %.17g s: no new fix since y_time = %.17g s; the look-ahead is "
                    "capped at horizon = %g s and the setting held (valid = false).", comp->time,
-                   estimatorNewestTime(&d->estimator), d->horizon);
+                   estimatorNewestTime(&track->estimator), d->horizon);
         return Warning;
     }
     if (d->valid && !wasValid) {
         logEvent(comp, "t = %.17g s: valid (the outputs extrapolate the fix at %.17g s).",
-                 comp->time, estimatorNewestTime(&d->estimator));
+                 comp->time, estimatorNewestTime(&track->estimator));
     }
     return OK;
 }
@@ -221,10 +288,14 @@ Status calculateValues(ModelInstance *comp) {
             return status;
         }
     }
-    if (comp->modelData.inputsSet) {
-        s = screenFix(comp);
-        status = s > status ? s : status;
+    for (size_t k = 0; k < comp->modelData.trackCount; k++) {
+        if (comp->modelData.inputsSet[k]) {
+            s = screenFix(comp, k);
+            status = s > status ? s : status;
+        }
     }
+    s = chooseUe(comp);
+    status = s > status ? s : status;
     s = computeOutputs(comp);
     return s > status ? s : status;
 }

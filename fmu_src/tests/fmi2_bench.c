@@ -5,9 +5,10 @@
    usage: fmi2_bench [--preload LIB] <extracted FMI 2 FMU folder> <modelIdentifier> <guid>
                      <inputs> <outputs> steps repeats [min_seconds]
 
-   inputs: the value references of y[1], y[2], y[3] and y_time, in that order; outputs: those
-   read every step (r_hat[1..3] and every V[m,n]); both comma-separated, a run of consecutive
-   references written first-last (22-24,8), since 100 x 100 cells would not fit one argument
+   inputs: the value references of one UE's fix and its time stamp, in that order (ours: UE 1's
+   y[1,1..3], y_time[1]; the peer's: y[1..3], y_time); outputs: those read every step
+   (r_hat[1..3] and every V[m,n]); both comma-separated, a run of consecutive references
+   written first-last (1000-1002,1050), since 100 x 100 cells would not fit one argument
    otherwise. One step = set the inputs (a new fix every 100 steps of 1 ms on a 20 m circle, as
    fmu_bench), read the outputs, doStep. Each repeat runs at least `steps` steps and, when
    min_seconds is given, about min_seconds (from a first, untimed run of `steps` steps).
@@ -142,7 +143,7 @@ int main(int argc, char *argv[]) {
         return 2;
     }
     if (!(vrIn = parseReferences(argv[a + 3], &nIn)) || nIn != 4) {
-        fprintf(stderr, "inputs: four value references (y[1], y[2], y[3], y_time) expected\n");
+        fprintf(stderr, "inputs: four value references (a fix's x, y, z and time) expected\n");
         return 2;
     }
     if (!(vrOut = parseReferences(argv[a + 4], &nOut)) || nOut < 1) {

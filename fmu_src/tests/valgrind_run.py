@@ -116,7 +116,7 @@ def run_controller(path):
     """The controller like the fmu engine: 80 steps of fixes, a bad one among them."""
     _, fmi3, fmu = _start(path)
     set_real = fmu.setFloat64 if fmi3 else fmu.setReal
-    inputs = [22, 8] if fmi3 else [22, 23, 24, 8]
+    inputs = [1000, 1050] if fmi3 else [1000, 1001, 1002, 1050]     # UE 1's y and y_time
     outputs = [25, 9, 100] if fmi3 else [25, 26, 27, 9] + list(range(100, 1000))
     for k in range(80):
         q = k // 20

@@ -94,14 +94,24 @@ class Extracted:
         self.lut = PhaseLUT.load(f"{self.dir}/resources/lut.csv")
 
     def refs(self, name, count=None):
-        """Value references of a variable: one for FMI 3 arrays, one per element for FMI 2."""
+        """Value references of a variable: one for FMI 3 arrays, one per element for FMI 2
+        (``name`` may name a row of an FMI 2 matrix: ``y[2]`` for ``y[2,1]`` .. ``y[2,3]``)."""
         if name in self.vars:
             return [self.vars[name].valueReference]
-        elements = sorted((tuple(int(i) for i in n[len(name) + 1:-1].split(",")), v.valueReference)
-                          for n, v in self.vars.items() if n.startswith(name + "["))
+        prefix = name[:-1] + "," if name.endswith("]") else name + "["    # "y[2]": row 2
+        elements = sorted((tuple(int(i) for i in n[len(prefix):-1].split(",")), v.valueReference)
+                          for n, v in self.vars.items() if n.startswith(prefix))
         if count is not None and len(elements) != count:
             raise AssertionError(f"{name}: {len(elements)} scalars, expected {count}")
         return [vr for _, vr in elements]
+
+    def fix_refs(self, ue=1):
+        """Value references of UE ``ue``'s inputs y (3 values) and y_time (1): FMI 3 the whole
+        arrays y [K, 3] and y_time [K] (as many values for K = 1), FMI 2 the scalars
+        ``y[ue,1..3]`` and ``y_time[ue]``."""
+        if self.version == 3:
+            return self.refs("y") + self.refs("y_time")
+        return self.refs(f"y[{ue}]", 3) + self.refs(f"y_time[{ue}]")
 
 
 @pytest.fixture(scope="session")
@@ -137,6 +147,7 @@ class Controller:
                        instanceName=name)
         self.M = int(parameters.get("M", 30))
         self.N = int(parameters.get("N", 30))
+        self.K = int(parameters.get("K", 1))
         self.parameters = dict(parameters, mode=mode)
         if self.fmi3:
             self.fmu.instantiate(loggingOn=logging_on, logMessage=self._log3)
@@ -181,9 +192,10 @@ class Controller:
     def initialize(self, start_time=0.0):
         p = self.parameters
         if self.fmi3:
-            if "M" in p or "N" in p:
+            if "M" in p or "N" in p or "K" in p:
                 self.fmu.enterConfigurationMode()
-                self.fmu.setUInt64(self.x.refs("M") + self.x.refs("N"), [self.M, self.N])
+                self.fmu.setUInt64(self.x.refs("M") + self.x.refs("N") + self.x.refs("K"),
+                                   [self.M, self.N, self.K])
                 self.fmu.exitConfigurationMode()
             self.fmu.enterInitializationMode(startTime=start_time)
         else:
@@ -197,7 +209,8 @@ class Controller:
         if "mode" in p:
             setter = self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger
             setter(self.x.refs("mode"), [MODE_VALUES[p["mode"]]])
-        for name in ("t_d_hat", "T_M", "f", "horizon", "outlier_gate", "sigma_n") + OPTION_NAMES:
+        for name in ("t_d_hat", "T_M", "f", "horizon", "outlier_gate", "sigma_n",
+                     "slot") + OPTION_NAMES:
             if name in p:
                 self.set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
         for name in ("r_tx", "ris_normal", "ris_axis_m", "ris_axis_n"):
@@ -207,6 +220,10 @@ class Controller:
             self.fmu.setString(self.x.refs("lut_file"), [str(p["lut_file"])])
         if not self.fmi3 and ("M" in p or "N" in p):
             self.fmu.setInteger(self.x.refs("M") + self.x.refs("N"), [self.M, self.N])
+        if not self.fmi3 and "K" in p:
+            self.fmu.setInteger(self.x.refs("K"), [self.K])
+        if "switch_ahead" in p:
+            self.fmu.setBoolean(self.x.refs("switch_ahead"), [bool(p["switch_ahead"])])
 
     def set_real(self, name, values):
         refs = self.x.refs(name, len(values))
@@ -225,8 +242,7 @@ class Controller:
         vrs = sum((self.x.refs(n, c) for n, c in names), [])
         self._out_vr = np.ascontiguousarray(vrs, dtype=np.uint32)
         self._out = np.zeros(13 + size)
-        self._in_vr = np.ascontiguousarray(self.x.refs("y", 3) + self.x.refs("y_time", 1),
-                                           dtype=np.uint32)
+        self._in_vr = np.ascontiguousarray(self.x.fix_refs(), dtype=np.uint32)
         self._in = np.zeros(4)
 
     def _call(self, name, vr, values):
@@ -241,6 +257,25 @@ class Controller:
         self._in[:3] = y
         self._in[3] = y_time
         self._call("fmi3SetFloat64" if self.fmi3 else "fmi2SetReal", self._in_vr, self._in)
+
+    def set_fixes(self, y, y_time):
+        """Every UE's inputs: y (K, 3) and y_time (K,) (FMI 2: the first K UEs' scalars)."""
+        y, y_time = np.asarray(y, float).reshape(-1, 3), np.asarray(y_time, float).ravel()
+        if self.fmi3:
+            self.fmu.setFloat64(self.x.refs("y") + self.x.refs("y_time"),
+                                y.ravel().tolist() + y_time.tolist())
+        else:
+            refs = sum((self.x.fix_refs(k + 1) for k in range(len(y_time))), [])
+            values = sum((list(y[k]) + [y_time[k]] for k in range(len(y_time))), [])
+            self.fmu.setReal(refs, values)
+
+    def set_ue(self, ue):
+        """The input ue: the UE to serve (0: the FMU's schedule)."""
+        (self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger)(self.x.refs("ue"), [int(ue)])
+
+    def ue_served(self):
+        vr = self.x.refs("ue_served")
+        return int(self.fmu.getInt64(vr, 1)[0] if self.fmi3 else self.fmu.getInteger(vr)[0])
 
     def outputs(self):
         """dict r_hat (3,), v_hat (3,), a_hat (3,), T_A (float), r_hat_std (3,), V (M*N,) at the

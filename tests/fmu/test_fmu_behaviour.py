@@ -142,7 +142,7 @@ def test_a_state_from_the_other_fmi_version_or_with_trailing_bytes_is_rejected(c
 def test_wrong_state_calls_are_errors(version, controller):
     c = controller(version, initialize=False)
     f, x = c.fmu, c.x
-    y = x.refs("y", 3)
+    y = x.fix_refs()[:-1]
     setf = f.setFloat64 if c.fmi3 else f.setReal
     getf = (lambda vr, n: f.getFloat64(vr, n)) if c.fmi3 else (lambda vr, n: f.getReal(vr))
     with pytest.raises(FMICallException):
@@ -182,7 +182,7 @@ def test_wrong_state_calls_are_errors(version, controller):
         with pytest.raises(FMICallException):
             f.doStep(0.0, h)
     assert "communication step size must be positive" in error_text(c)
-    setf(x.refs("y") + x.refs("y_time"), [10.0, 50.0, -30.0, 0.0])
+    setf(x.fix_refs(), [10.0, 50.0, -30.0, 0.0])
     f.doStep(0.0, 1e-3)
     assert getf(x.refs("T_A"), 1)[0] == pytest.approx(0.04 + 1e-3)
     f.terminate()
@@ -194,7 +194,7 @@ def test_wrong_state_calls_are_errors(version, controller):
     with pytest.raises(FMICallException):
         f.terminate()                                    # Instantiated after reset
     c.initialize()                                       # usable again, with start values
-    setf(x.refs("y") + x.refs("y_time"), [10.0, 50.0, -30.0, 0.0])
+    setf(x.fix_refs(), [10.0, 50.0, -30.0, 0.0])
     assert getf(x.refs("T_A"), 1)[0] == pytest.approx(0.02)
 
 
@@ -215,7 +215,7 @@ def test_fmi3_specific_state_rules(controller):
     f.enterInitializationMode(startTime=0.0)
     with pytest.raises(FMICallException):
         f.enterConfigurationMode()
-    f.setFloat64(x.refs("y") + x.refs("y_time"), [1.0, 2.0, 3.0, 0.0])
+    f.setFloat64(x.fix_refs(), [1.0, 2.0, 3.0, 0.0])
     with pytest.raises(FMICallException):
         f.getFloat64(x.refs("V"), 30 * 30)               # V has M * N = 24 values now
     assert len(f.getFloat64(x.refs("V"), 24)) == 24
@@ -244,7 +244,7 @@ def test_fmi2_get_real_reads_any_order_of_elements(controller):
     t, fix_t, fix_y = trajectory(K=150)
     c.run(fix_t, fix_y, t)
     c.set_fix(fix_y[1], fix_t[1])
-    names = [("r_hat", 3), ("v_hat", 3), ("a_hat", 3), ("T_A", 1), ("y_time", 1), ("V", 900)]
+    names = [("r_hat", 3), ("v_hat", 3), ("a_hat", 3), ("T_A", 1), ("y_time[1]", 1), ("V", 900)]
     vrs = sum((c.x.refs(n, k) for n, k in names), [])
     single = {vr: c.fmu.getReal([vr])[0] for vr in vrs}
     rng = np.random.default_rng(3)

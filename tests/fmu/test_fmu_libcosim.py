@@ -25,7 +25,7 @@ from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 
 STEP_NS = 1_000_000          # 1 ms
 K = 2100
-INPUTS = [22, 23, 24, 8]     # y[1..3], y_time
+INPUTS = [1000, 1001, 1002, 1050]     # y[1,1..3], y_time[1]
 OUTPUTS = list(range(25, 34)) + [9] + list(range(100, 1000))     # r_hat, v_hat, a_hat, T_A, V
 
 

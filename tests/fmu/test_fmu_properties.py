@@ -50,9 +50,17 @@ KALMAN_RTOL = 1e-6       # the Kalman modes under adversarial fixes (see Machine
 TARGET = int(os.environ.get("RIS_FUZZ_STEPS", "10000"))
 PROFILE = os.environ.get("RIS_FUZZ_PROFILE", "ci") or "ci"    # tests/conftest.py loads it
 BASE_SEED = int(os.environ.get("RIS_FUZZ_SEED", "0"))          # ci: batch b uses BASE_SEED + b
-VR = {"mode": 1, "t_d_hat": 2, "T_M": 3, "M": 4, "N": 5, "y_time": 8, "T_A": 9, "y": 22,
+VR = {"mode": 1, "t_d_hat": 2, "T_M": 3, "M": 4, "N": 5, "y_time": 1050, "T_A": 9, "y": 1000,
       "r_hat": 25, "v_hat": 28, "a_hat": 31, "horizon": 34, "outlier_gate": 35, "valid": 36,
       "r_hat_std": 37, "sigma_n": 40, "V": 100}
+
+
+def fix_refs(fmi3):
+    """UE 1's y and y_time: FMI 3 the arrays (K = 1), FMI 2 the scalars y[1,1..3], y_time[1]."""
+    y, y_time = VR["y"], VR["y_time"]
+    return [y, y_time] if fmi3 else [y, y + 1, y + 2, y_time]
+
+
 DEFAULTS = {"mode": 3, "t_d_hat": 0.02, "T_M": 0.1, "horizon": 1.0, "outlier_gate": 1e4,
             "sigma_n": 0.0}
 STATES = ("Instantiated", "ConfigurationMode", "InitializationMode", "StepMode", "Terminated")
@@ -475,7 +483,7 @@ class Machine(RuleBasedStateMachine):
                                 "future", "outlier", "out of range", "too close", "random"]))
     def set_inputs(self, data, kind):
         values = self.make_input(data, kind)
-        self.expect(self.d.set_real([22, 23, 24, 8] if not self.fmi3 else [22, 8],
+        self.expect(self.d.set_real(fix_refs(self.fmi3),
                                     list(values)), OK, "set inputs")
         self.o.inputs, self.o.inputs_set, self.o.dirty = values, True, True
 
@@ -500,7 +508,7 @@ class Machine(RuleBasedStateMachine):
         for k in range(n):
             kind = bad if k == bad_at and bad else ("new" if k % period == 0 else "hold")
             values = self.make_input(data, kind)
-            status = self.d.set_real([22, 23, 24, 8] if not self.fmi3 else [22, 8],
+            status = self.d.set_real(fix_refs(self.fmi3),
                                      list(values))
             self.expect(status, OK, "set inputs")
             self.o.inputs, self.o.inputs_set, self.o.dirty = values, True, True
@@ -655,7 +663,7 @@ def test_corrupt_serialized_states(version, mode, extracted, check):
         for k in range(150):
             m.o.inputs, m.o.inputs_set, m.o.dirty = tuple(m.truth(m.o.time) + [m.o.time]), \
                 True, True
-            m.expect(d.set_real([22, 23, 24, 8] if not fmi3 else [22, 8], list(m.o.inputs)), OK,
+            m.expect(d.set_real(fix_refs(fmi3), list(m.o.inputs)), OK,
                      "set")
             m.step(m.o.time, 1e-3)
         handle = ctypes.c_void_p()
