@@ -1,5 +1,5 @@
 """The C FMU and the Python reference use the same numbers: every constant of
-fmu_src/RISController/constants.h (and the fixed FMI 2 size of config.h, the LUT format's
+fmu_src/RISController/constants.h (and the fixed FMI 2 sizes of config.h, the LUT format's
 limits of lut.h, the ladder length of kalman.h, log(2 pi) of kalman_filter.c, the numerical
 constants of phase.h that have a meaning outside it) equals its twin in Python, and a C constant without a twin fails this test until one
 is named here."""
@@ -47,6 +47,9 @@ TWINS = {
     "R_S": k.R_S, "L_S": k.L_S, "C_P": k.C_P, "V_MIN": k.V_MIN, "V_MAX": k.V_MAX,
     "G_R_DIPOLE": k.G_R_DIPOLE, "DEFAULT_P_TX": k.P_TX, "DEFAULT_BS_PATTERN_Q": k.BS_PATTERN_Q,
     "DEFAULT_T_D": k.T_D,
+    # TDMA (controller/schedule.py)
+    "DEFAULT_SLOT": k.SLOT, "SLOT_TOLERANCE": k.SLOT_TOLERANCE, "MAX_UES": k.MAX_UES,
+    "FMI2_K": fmu.FMI2_K,
 }
 C_ONLY = {
     "CONSTANTS_H": "include guard",
@@ -77,7 +80,7 @@ def defines(path, names=None):
 
 
 C_CONSTANTS = {**defines(SOURCE / "constants.h"),
-               **defines(SOURCE / "config.h", {"FMI2_M", "FMI2_N"}),
+               **defines(SOURCE / "config.h", {"FMI2_M", "FMI2_N", "FMI2_K"}),
                **defines(SOURCE / "lut.h", {"LUT_HEADER", "LUT_MAX_LINE", "LUT_MAX_FILE_SIZE"}),
                **defines(SOURCE / "kalman.h", {"LADDER_LENGTH"}),
                **defines(SOURCE / "kalman_filter.c", {"LOG_TWO_PI"})}

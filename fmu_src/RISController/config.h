@@ -4,6 +4,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "constants.h"
 #include "fixes.h"
 #include "geometry.h"
 #include "kalman.h"
@@ -17,9 +18,6 @@
 #define FMI2_M 30
 #define FMI2_N 30
 #define FMI2_K 4      /* UEs whose inputs FMI 2 exposes (K may be smaller) */
-
-#define MAX_UES 16    /* K of FMI 3 */
-#define DEFAULT_SLOT 0.01   /* s: the round-robin schedule's slot */
 
 typedef unsigned int ValueReference;
 

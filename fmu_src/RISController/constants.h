@@ -69,6 +69,10 @@
 #define DELAY_TOLERANCE 1e-9           /* s: times this close count as one instant */
 #define FALLBACK_DBM -300.0            /* dBm: the plant's powers before any valid input */
 
+#define DEFAULT_SLOT 0.01              /* s: the round-robin TDMA schedule's slot length */
+#define SLOT_TOLERANCE 1e-9            /* slots: a time this close below a boundary starts it */
+#define MAX_UES 16                     /* K: the most UEs one controller serves */
+
 #define MAX_CELLS_PER_AXIS 4096
 #define MAX_CELLS 4194304              /* M * N */
 #define MAX_COORDINATE 1e6             /* m: larger |y_i| or |r_tx_i| are rejected */

@@ -1,12 +1,12 @@
 #include <math.h>
 
+#include "constants.h"
 #include "schedule.h"
 
-#define BOUNDARY_NUDGE 1e-9     /* slots: a time on a boundary (to rounding) starts the slot */
 #define EXACT_LIMIT 9007199254740992.0   /* 2^53: above it floor() no longer counts slots */
 
 int64_t slotUe(double t, uint64_t K, double slot) {
-    const double x = t / slot + BOUNDARY_NUDGE;
+    const double x = t / slot + SLOT_TOLERANCE;
     double r;
 
     if (!(fabs(x) < EXACT_LIMIT)) {

@@ -80,6 +80,13 @@ int instantiateWith(Harness *h, const char *dir, const char *name, int mode, con
         F2(fmi2SetupExperiment)(h->instance, fmi2False, 0.0, 0.0, fmi2False, 0.0);
         F2(fmi2EnterInitializationMode)(h->instance);
         F2(fmi2SetInteger)(h->instance, &vrMode, 1, &modeValue);
+        if (h->K > 0) {
+            fmi2ValueReference vrK = vr_K, vrSwitch = vr_switch_ahead;
+            fmi2Integer K = (fmi2Integer)h->K;
+            fmi2Boolean ahead = h->switchAhead ? fmi2True : fmi2False;
+            F2(fmi2SetInteger)(h->instance, &vrK, 1, &K);
+            F2(fmi2SetBoolean)(h->instance, &vrSwitch, 1, &ahead);
+        }
         if (lutFile) {
             F2(fmi2SetString)(h->instance, &vrLut, 1, &lutFile);
         }
@@ -89,8 +96,10 @@ int instantiateWith(Harness *h, const char *dir, const char *name, int mode, con
         ok = F2(fmi2ExitInitializationMode)(h->instance) == fmi2OK;
     } else {
         fmi3Int64 modeValue = mode;
-        fmi3UInt64 size[2] = {M, N};
-        fmi3ValueReference vrMode = vr_mode, vrLut = vr_lut_file, vrSize[2] = {vr_M, vr_N};
+        fmi3UInt64 size[3] = {M, N, h->K};
+        fmi3ValueReference vrMode = vr_mode, vrLut = vr_lut_file, vrSize[3] = {vr_M, vr_N, vr_K};
+        fmi3ValueReference vrSwitch = vr_switch_ahead;
+        fmi3Boolean ahead = h->switchAhead ? fmi3True : fmi3False;
         snprintf(uri, sizeof(uri), "%s/resources/", dir);
         h->instance = F3(fmi3InstantiateCoSimulation)(name, GUID, uri, fmi3False, fmi3False,
                                                       fmi3False, fmi3False, NULL, 0, NULL,
@@ -99,10 +108,13 @@ int instantiateWith(Harness *h, const char *dir, const char *name, int mode, con
             return 0;
         }
         F3(fmi3EnterConfigurationMode)(h->instance);
-        F3(fmi3SetUInt64)(h->instance, vrSize, 2, size, 2);
+        F3(fmi3SetUInt64)(h->instance, vrSize, h->K > 0 ? 3 : 2, size, h->K > 0 ? 3 : 2);
         F3(fmi3ExitConfigurationMode)(h->instance);
         F3(fmi3EnterInitializationMode)(h->instance, fmi3False, 0.0, 0.0, fmi3False, 0.0);
         F3(fmi3SetInt64)(h->instance, &vrMode, 1, &modeValue, 1);
+        if (h->K > 0) {
+            F3(fmi3SetBoolean)(h->instance, &vrSwitch, 1, &ahead, 1);
+        }
         if (lutFile) {
             F3(fmi3SetString)(h->instance, &vrLut, 1, &lutFile, 1);
         }

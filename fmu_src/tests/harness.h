@@ -34,6 +34,8 @@ typedef struct {
     Function *set, *get, *doStep;  /* cached for the step loop */
     void *instance;
     size_t cells;
+    size_t K;              /* > 0: instantiate with K UEs and switch_ahead (else the defaults) */
+    int switchAhead;
     unsigned int outVr[4 + HARNESS_CELLS];
     size_t nOutVr;
 } Harness;
