@@ -34,7 +34,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
-from ...controller.fmu import FMI2_M, FMI2_N, fmu_path
+from ...controller.fmu import FMI2_K, FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
 from ...controller.observer import MODE_NUMBERS
 from ...plant.blocks import Block
@@ -119,7 +119,7 @@ class ControllerFMU:
         ``mode`` (an item of the FMU's ``mode`` enumeration), ``t_d_hat``, ``T_M`` (s), ``f``
         (Hz), ``r_tx`` (m), ``M``, ``N``, ``horizon``, ``sigma_n`` and the Kalman options
         (:data:`~ris_predictive_control.controller.kalman.OPTION_NAMES`), ``lut_file`` (a
-        path); only the ones given are set.
+        path), TDMA's ``K``, ``slot`` (s) and ``switch_ahead``; only the ones given are set.
     name : str
         Instance name.
     log : FMULog, optional
@@ -139,6 +139,7 @@ class ControllerFMU:
                        modelIdentifier=model.coSimulation.modelIdentifier, instanceName=name)
         self._vars = {v.name: v for v in model.modelVariables}
         self.size = int(parameters.get("M", 30)) * int(parameters.get("N", 30))
+        self.K = int(parameters.get("K", 1))
         if log is None:
             self.fmu.instantiate()
         elif self.fmi3:     # FMI 3 logs nothing with loggingOn false: ask for the errors only
@@ -148,7 +149,7 @@ class ControllerFMU:
             self.fmu.instantiate(callbacks=log.fmi2_callbacks())
         try:
             if self.fmi3:
-                if "M" in parameters or "N" in parameters:
+                if {"M", "N", "K"} & set(parameters):
                     self._set_structural(parameters)
                 self.fmu.enterInitializationMode(startTime=start_time)
             else:
@@ -159,7 +160,7 @@ class ControllerFMU:
         except BaseException:
             self.fmu.freeInstance()          # a refused set-up leaves no instance behind
             raise
-        self._fix = _Buffer(self._fix_refs(), 4)
+        self._fix = _Buffer(self._fix_refs(), 4 * self.K)
         self._outputs = _Buffer(self._refs("r_hat", 3) + self._refs("V", self.size), 3 + self.size)
         self._r_hat, self._V = self._outputs.values[:3], self._outputs.values[3:]
         self._bind_step_calls()
@@ -188,10 +189,12 @@ class ControllerFMU:
         raise FMICallException(function=self._names[index], status=status)
 
     def _fix_refs(self):
-        """UE 1's inputs: the FMI 3 arrays y, y_time (K = 1) or the FMI 2 scalars y[1,1..3],
-        y_time[1] (an FMU with one UE's scalars y[1..3], y_time, as the pythonfmu peer: those)."""
+        """The K UEs' inputs: the FMI 3 arrays y, y_time or the FMI 2 scalars y[k,1..3] and
+        y_time[k] of k = 1..K (an FMU with one UE's scalars y[1..3], y_time, as the pythonfmu
+        peer: those)."""
         if "y_time[1]" in self._vars:
-            names = ("y[1,1]", "y[1,2]", "y[1,3]", "y_time[1]")
+            ues = range(1, self.K + 1)
+            names = [f"y[{k},{i}]" for k in ues for i in (1, 2, 3)] + [f"y_time[{k}]" for k in ues]
             return [self._vars[n].valueReference for n in names]
         return self._refs("y", 3) + self._refs("y_time", 1)
 
@@ -207,11 +210,14 @@ class ControllerFMU:
         return [vr for _, vr in scalars]
 
     def _set_structural(self, p):
-        """FMI 3: the RIS size M, N are structural parameters, set in Configuration Mode."""
+        """FMI 3: the RIS size M, N and the number of UEs K are structural parameters, set in
+        Configuration Mode."""
         self.fmu.enterConfigurationMode()
-        for name in ("M", "N"):
-            var = self._vars[name]
-            getattr(self.fmu, f"set{var.type}")([var.valueReference], [int(p.get(name, 30))])
+        for name, default in (("M", 30), ("N", 30), ("K", 1)):
+            if name in p or name != "K":
+                var = self._vars[name]
+                getattr(self.fmu, f"set{var.type}")([var.valueReference],
+                                                    [int(p.get(name, default))])
         self.fmu.exitConfigurationMode()
 
     def _set_real(self, name, values):
@@ -231,17 +237,27 @@ class ControllerFMU:
                 self._set_real(name, np.atleast_1d(np.asarray(p[name], dtype=float)).tolist())
         if "r_tx" in p:
             self._set_real("r_tx", [float(x) for x in p["r_tx"]])
+        if "K" in p and not self.fmi3:
+            self.fmu.setInteger([self._vars["K"].valueReference], [int(p["K"])])
+        if "slot" in p:
+            self._set_real("slot", [float(p["slot"])])
+        if "switch_ahead" in p:
+            self.fmu.setBoolean([self._vars["switch_ahead"].valueReference],
+                                [bool(p["switch_ahead"])])
         if "lut_file" in p:
             self.fmu.setString([self._vars["lut_file"].valueReference], [str(p["lut_file"])])
 
     def step(self, y, y_time, t, h):
-        """One control step: set ``y`` (3,) m and ``y_time`` s, read the setting valid at the
-        current time ``t``, then ``doStep(t, h)``.
+        """One control step: set ``y`` (3,) or (K, 3) m and ``y_time`` s (scalar or (K,)), read
+        the setting valid at the current time ``t``, then ``doStep(t, h)``.
 
         Returns (r_hat (3,) m, V (M*N,) V): views into a buffer the next call overwrites.
         """
-        y = y.tolist() if isinstance(y, np.ndarray) else y
-        fix = (y[0], y[1], y[2], y_time)
+        if self.K == 1:
+            y = y.tolist() if isinstance(y, np.ndarray) else y
+            fix = (y[0], y[1], y[2], y_time)
+        else:
+            fix = (*np.ravel(y).tolist(), *np.ravel(y_time).tolist())
         if fix != self._last_fix:   # FMU inputs keep their values and are screened at every step
             self._fix.values[:] = fix
             status = self._set()
@@ -269,8 +285,9 @@ class FMUController(Block):
     def __init__(self, instance, T, name):
         super().__init__(name)
         self.instance, self.T = instance, T
-        self.input("y", "m", (3,), "latest fix")
-        self.input("y_time", "s", (), "its time stamp")
+        K = instance.K
+        self.input("y", "m", (3,) if K == 1 else (K, 3), "latest fix (of each UE)")
+        self.input("y_time", "s", () if K == 1 else (K,), "its time stamp")
         self.output("r_hat", "m", (3,), "position the setting is computed for")
         self.output("V", "V", (instance.size,), "varactor voltages")
 
@@ -336,7 +353,7 @@ class FMUEngine:
     """
 
     name = "fmu"
-    tdma = False     # runs one UE only (K = 1)
+    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None):
         self.scenario, self.modes, self.lut = scenario, modes, lut
@@ -344,6 +361,9 @@ class FMUEngine:
         if fmi_version == 2 and (cfg.M, cfg.N) != (FMI2_M, FMI2_N):
             raise ValueError(f"the FMI 2 controller FMU has a fixed {FMI2_M} x {FMI2_N} RIS, the "
                              f"run has {cfg.M} x {cfg.N}: use the FMI 3 FMU (--fmi 3)")
+        if fmi_version == 2 and cfg.K > FMI2_K:
+            raise ValueError(f"the FMI 2 controller FMU serves at most {FMI2_K} UEs, the run has "
+                             f"K = {cfg.K}: use the FMI 3 FMU (--fmi 3)")
         self.path = fmu if fmu is not None else fmu_path(fmi_version)
         self.model = read_model_description(str(self.path))
         offered = fmu_modes(self.model)
@@ -359,6 +379,14 @@ class FMUEngine:
         if "sigma_n" not in {v.name for v in self.model.modelVariables}:
             return {}
         return {"sigma_n": self.scenario.config.sigma_n, **kalman_parameters(self.kalman)}
+
+    def _tdma_parameters(self):
+        """K, slot and switch_ahead of a TDMA run (none for one UE: an FMU of one UE, such as
+        the pythonfmu peer, has no such parameters)."""
+        cfg = self.scenario.config
+        if cfg.K == 1:
+            return {}
+        return {"K": cfg.K, "slot": cfg.slot, "switch_ahead": cfg.switch_ahead}
 
     def realizations(self):
         """Yield (r, :class:`Realization`) for every realization, in order."""
@@ -382,7 +410,8 @@ class FMUEngine:
                     inst = ControllerFMU(unzipdir, self.model, dict(
                         mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
                         r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon,
-                        **self._kalman_parameters(), **lut_file), name=name, log=log)
+                        **self._kalman_parameters(), **lut_file, **self._tdma_parameters()),
+                        name=name, log=log)
                     instances.append(inst)
                     return FMUController(inst, cfg.T, name)
                 try:

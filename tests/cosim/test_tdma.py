@@ -19,12 +19,15 @@ def quick(**overrides):
     return load_scenario("tdma", **{**QUICK, **overrides})
 
 
-@pytest.mark.parametrize("engine", ["batch", "blocks"])
+ENGINE_OPTIONS = {"batch": {}, "blocks": {}, "fmu": {"fmi_version": 3}}
+
+
+@pytest.mark.parametrize("engine", ENGINE_OPTIONS)
 @pytest.mark.parametrize("overrides", [dict(), dict(K=6, slot=0.003, switch_ahead=False),
                                        dict(reflection="varactor", slot=0.05)])
 def test_tdma_engines_equal_the_reference(engine, overrides):
     ref = simulate(quick(**overrides), MODES, "reference")
-    got = simulate(quick(**overrides), MODES, engine)
+    got = simulate(quick(**overrides), MODES, engine, **ENGINE_OPTIONS[engine])
     assert set(ref.windows) == set(got.windows) and "ue-4" in ref.windows
     for m in MODES[1:]:
         for w in ref.windows:
@@ -87,10 +90,19 @@ def test_the_naive_switch_loses_only_where_the_setting_is_for_another_ue():
     assert np.all(now.power_dbm["ops"][0, ~same] < ahead.power_dbm["ops"][0, ~same] - 3.0)
 
 
-@pytest.mark.parametrize("engine", ["fmu", "ssp"])
-def test_engines_of_one_ue_refuse_k_ues(engine):
+def test_the_fmi2_fmu_runs_four_ues_and_refuses_more():
+    kwargs = dict(M=30, N=30, duration=0.25, realizations=1, slot=0.007)
+    ref = simulate(quick(**kwargs), ["ideal", "opa", "kf-cv"], "reference")
+    got = simulate(quick(**kwargs), ["ideal", "opa", "kf-cv"], "fmu", fmi_version=2)
+    for m in ("opa", "kf-cv"):
+        assert got.losses_db[m] == pytest.approx(ref.losses_db[m], abs=1e-9)
+    with pytest.raises(ValueError, match="at most 4 UEs"):
+        simulate(quick(K=5, **kwargs), ["ideal", "opa"], "fmu", fmi_version=2)
+
+
+def test_the_ssp_engine_refuses_k_ues():
     with pytest.raises(ValueError, match="runs one UE"):
-        simulate(quick(), ["ideal", "ops"], engine)
+        simulate(quick(), ["ideal", "ops"], "ssp")
 
 
 @pytest.mark.parametrize("bad, match", [
