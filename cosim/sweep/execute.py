@@ -68,7 +68,7 @@ def run_point(study_data, params, engine="reference"):
                                 for w, values in per[m].items()} for m in study.modes},
         "wall_s": time.perf_counter() - start,
     }
-    if scenario.config.K > 1:       # TDMA: the spectral efficiency of every realization
+    if scenario.ues or scenario.config.K > 1:    # TDMA: every realization's spectral efficiency
         rates = realization_rates(result.power_dbm, loss_windows(scenario))
         record["rates"] = {m: {w: [finite_or_none(v) for v in values]
                                for w, values in per.items()} for m, per in rates.items()}

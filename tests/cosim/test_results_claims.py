@@ -146,3 +146,38 @@ def test_every_stochastic_number_of_the_report_has_its_standard_error():
                     assert "±" in cell, (heading, row)
                     goal += 1
     assert goal > 50
+
+
+def _wrong_ue_all_slot(params, t_d=0.02):
+    """The naive switch serves another UE for the whole slot: slots no longer than t_d, and t_d
+    not a whole number of schedule cycles K slot."""
+    cycles = t_d / (params["K"] * params["slot"])
+    return params["K"] > 1 and params["slot"] <= t_d + 1e-12 \
+        and abs(cycles - round(cycles)) > 1e-9
+
+
+def test_tdma_claims():
+    """tdma.json: the naive switch loses 17.8 to 43.7 dB where it serves another UE all slot,
+    about 18 dB only where that UE is the displaced repeat of the receiving one's kind; prepared
+    ahead no mode loses more than 2.4 dB (naive 2.33, the others 1.2 at most) and the sum rate
+    of every mode but naive is within 0.4 bit/s/Hz of the ideal's (naive 0.8)."""
+    recs = points("tdma")
+    study = load_study("tdma")
+    wrong = [r for r in recs if not r["params"]["switch_ahead"]
+             and _wrong_ue_all_slot(r["params"])]
+    values = [loss(r, m) for r in wrong for m in study.modes]
+    assert round(min(values), 1) == 17.8 and round(max(values), 1) == 43.7
+    near_18 = {(r["params"]["K"], r["params"]["slot"]) for r in wrong
+               if max(loss(r, m) for m in study.modes) < 25}
+    assert near_18 == {(8, 0.001), (8, 0.005), (16, 0.001), (16, 0.005)}
+    for K, slot in near_18:        # the UE t_d back is UE k +- 4 (mod K): the same kind
+        assert (round(0.02 / slot) % K) % 4 == 0
+    ahead = [r for r in recs if r["params"]["switch_ahead"]]
+    assert round(max(loss(r, "naive") for r in ahead), 2) == 2.33
+    assert max(loss(r, m) for r in ahead for m in study.modes if m != "naive") <= 1.2
+    for r in ahead:
+        if "rates" not in r:
+            continue
+        ideal = np.mean(r["rates"]["ideal"]["whole"])
+        for m in study.modes:
+            assert ideal - np.mean(r["rates"][m]["whole"]) <= (0.8 if m == "naive" else 0.4)
