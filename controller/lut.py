@@ -46,6 +46,21 @@ def bin_centres(bins):
     return -k.PI + (np.arange(bins) + 0.5) * (k.TWO_PI / bins)
 
 
+def uniform_phase(phi, bits):
+    """Each phase (array_like, rad) quantised to the nearest of the 2^``bits`` phases
+    2 pi i / 2^bits, wrapped to [-pi, pi): a B-bit cell of unit amplitude and a full 2 pi span
+    (ideal reflection with a quantised table, docs/physics.md section 3)."""
+    step = k.TWO_PI / 2 ** int(bits)
+    level = np.round(np.asarray(phi, dtype=float) / step) * step
+    return np.mod(level + k.PI, k.TWO_PI) - k.PI
+
+
+def quantisation_loss_db(bits):
+    """The uniform phase-quantisation loss of a large array, dB: -20 log10(sinc(pi / 2^B)) with
+    sinc(x) = sin(x) / x (the phase error is uniform over +-pi / 2^B; 3.92 dB for 1 bit)."""
+    return float(-20.0 * np.log10(np.sinc(1.0 / 2 ** int(bits))))    # np.sinc(x): sin(pi x)/(pi x)
+
+
 def _nearest_wrapped(targets, phases):
     """Index into ``phases`` of the nearest phase (wrapped distance) for each target."""
     out = np.empty(len(targets), dtype=np.intp)

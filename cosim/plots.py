@@ -17,8 +17,8 @@ from .files import save_figure
 
 COLOURS = {"ideal": "black", "naive": "tab:red", "ops": "tab:blue", "opa": "tab:green",
            "kf-cv": "tab:orange", "kf-ca": "tab:purple", "imm": "tab:brown",
-           "adaptive": "tab:cyan"}
-STYLES = {"kf-cv": "--", "kf-ca": "--", "imm": "-.", "adaptive": "-"}
+           "adaptive": "tab:cyan", "ideal-q": "black"}
+STYLES = {"kf-cv": "--", "kf-ca": "--", "imm": "-.", "adaptive": "-", "ideal-q": ":"}
 RUN_DPI = 120
 STUDY_DPI = 110
 
@@ -175,7 +175,7 @@ def plot_study(study, records, path):
     kind = plot.get("kind", "lines")
     window = plot.get("window", "whole")
     names = list(plot.get("panels", [])) + ([plot["y"]] if kind == "surface" else [])
-    modes = [m for m in plot.get("modes", study.modes) if m in study.modes]
+    modes = [m for m in plot.get("modes", study.reported_modes) if m in study.reported_modes]
     panels = [(title, recs, group) for group in _mode_groups(kind, modes)
               for title, recs in _panels(study, records, names)]
     n = len(panels)
@@ -257,6 +257,12 @@ def _with_errors(recs, mode, window):
             np.array([np.nan if e is None or e.se is None else e.se for e in estimates]))
 
 
+def _tick_order(value):
+    """Numbers ascending, then words (a categorical axis such as bits: 1, 2, 3, 4,
+    continuous)."""
+    return (1, value, 0) if isinstance(value, str) else (0, "", value)
+
+
 def _draw_lines(ax, study, recs, modes, window, panel_names):
     plot = study.plot
     x = plot["x"]
@@ -264,9 +270,9 @@ def _draw_lines(ax, study, recs, modes, window, panel_names):
     groups = _panels(study, recs, others)
     styles = ["-", "--", ":", "-."]
     categorical = plot.get("xcategorical", False)
-    ticks = sorted({r["params"][x] for r in recs})
+    ticks = sorted({r["params"][x] for r in recs}, key=_tick_order)
     for gi, (gtitle, grecs) in enumerate(groups):
-        grecs = sorted(grecs, key=lambda r: r["params"][x])
+        grecs = sorted(grecs, key=lambda r: _tick_order(r["params"][x]))
         xs = [r["params"][x] for r in grecs]
         pos = np.array([ticks.index(v) for v in xs] if categorical else xs, float)
         for m in modes:
@@ -279,7 +285,8 @@ def _draw_lines(ax, study, recs, modes, window, panel_names):
             if np.isfinite(se).any():
                 ax.fill_between(pos, ys - se, ys + se, color=COLOURS.get(m), alpha=0.2, lw=0)
     if categorical:
-        ax.set_xticks(range(len(ticks)), [f"{v:g}" for v in ticks])
+        ax.set_xticks(range(len(ticks)), [str(v) if isinstance(v, str) else f"{v:g}"
+                                          for v in ticks])
     else:
         ax.set_xscale(plot.get("xscale", "linear"))
     ax.set_yscale(plot.get("yscale", "linear"))

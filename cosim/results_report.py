@@ -21,6 +21,7 @@ from .estimates import (crossover, extreme_estimate, format_estimate, independen
 from .delay_analysis import run_analysis
 from .files import atomic_write
 from .cross_check import cross_check_markdown
+from .bits_report import quantisation_lines
 from .gap_report import GAP_FIGURE, gap_markdown
 from .paper_figures import car_section, drone_section, prediction_section
 from .scenarios import available_scenarios, load_profiles, load_scenario
@@ -280,6 +281,7 @@ def study_markdown(study, records, figure_path, base):
         lines += [markdown_table(header, rows), ""]
     lines += crossing_lines(study, records)
     lines += lowest_scheme_lines(study, records) + margin_lines(study, records)
+    lines += quantisation_lines(study, records, fmt)
     if study.notes:
         lines += [study.notes, ""]
     return "\n".join(lines)

@@ -30,8 +30,11 @@ from .engines.reference import CHUNK_CELLS, ReferenceEngine
 from .engines.ssp import SSPEngine
 from .losses import loss_windows, losses_db
 from .realization import check_path
+from .scenarios import with_overrides
 
 SCHEMES = ("ideal", "naive", "ops", "opa")
+# the ideal beam (true UE position) with the run's quantised phases, in a run with ``bits``
+QUANTISED_IDEAL = "ideal-q"
 ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEngine,
                                SSPEngine)}
 # engine options for a run that is one of many running in parallel (a sweep's points): one
@@ -88,6 +91,42 @@ def check_finite(scenario, r, realization):
         if not np.all(np.isfinite(r_hat)):
             raise ValueError(f"scenario {scenario.name}: {m} predicted a position that is not "
                              f"finite (realisation {r})")
+
+
+def result_modes(modes, quantised):
+    """The schemes a run's losses are given for: ``modes`` ('ideal' left out), then
+    :data:`QUANTISED_IDEAL` in a ``quantised`` run (one with ``bits``)."""
+    return [m for m in modes if m != "ideal"] + ([QUANTISED_IDEAL] if quantised else [])
+
+
+def run_lut(config, lut, engine_class):
+    """The table a run's schemes use: ``lut`` (default: the shipped one) or, for a run with
+    ``config.bits``, the B-bit table (:meth:`PhaseLUT.quantised`; the shipped, continuous one
+    for "continuous"). ValueError for both, or for quantised ideal reflection in an engine
+    that does not model it (the FMU and block loops apply ideal reflection's phases exactly)."""
+    if config.bits is None:
+        return lut if lut is not None else PhaseLUT.default()
+    if lut is not None:
+        raise ValueError("give either a LUT or the run parameter bits, not both")
+    if config.bits == "continuous":
+        return PhaseLUT.default()
+    if config.reflection == "ideal" and not getattr(engine_class, "quantises_ideal", False):
+        raise ValueError(f"engine {engine_class.name!r} does not quantise ideal reflection's "
+                         "phases (bits); use the reference or batch engine, or varactor "
+                         "reflection")
+    return PhaseLUT.quantised(config.bits)
+
+
+def continuous_ideal(scenario, engine_class, options):
+    """The ideal beam's power with continuous phase, (R, K) dBm: the reference a run with
+    ``bits`` measures its losses against (the same engine and reflection, the shipped table)."""
+    cfg = scenario.config
+    runner = engine_class(with_overrides(scenario, bits=None), ["ideal"], PhaseLUT.default(),
+                          **options)
+    power = np.empty((cfg.realizations, cfg.n_steps))
+    for r, realization in runner.realizations():
+        power[r] = realization.power_dbm["ideal"]
+    return power
 
 
 class RunWarning(UserWarning):
@@ -156,7 +195,9 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
     engine : {'reference', 'batch', 'fmu', 'blocks', 'ssp'}
         How the loop is computed (the module docstring); the results agree to 1e-9 dB.
     lut : PhaseLUT, optional
-        Phase-to-voltage table (default: the shipped one).
+        Phase-to-voltage table (default: the shipped one, or the run's ``bits`` table: then
+        the result also holds :data:`QUANTISED_IDEAL`, and 'ideal' is the ideal beam with
+        continuous phase, the reference of every loss).
     progress : callable, optional
         Called as ``progress(done, total)`` as realizations complete.
     **options
@@ -179,8 +220,7 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
     cfg = scenario.config
     check_memory(cfg, len(modes))
     warn_if_never_acting(cfg)
-    runner = engine_class(scenario, modes, lut if lut is not None else PhaseLUT.default(),
-                          **options)
+    runner = engine_class(scenario, modes, run_lut(cfg, lut, engine_class), **options)
     power = {m: np.empty((cfg.realizations, cfg.n_steps)) for m in modes}
     first = None
     for done, (r, realization) in enumerate(runner.realizations(), 1):
@@ -191,6 +231,11 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
             first = realization
         if progress:
             progress(done, cfg.realizations)
+    if cfg.bits is not None:        # the losses are against continuous phase
+        power[QUANTISED_IDEAL] = power["ideal"]
+        power["ideal"] = continuous_ideal(scenario, engine_class, options)
+        first.r_hat[QUANTISED_IDEAL] = first.r_hat["ideal"]
+        modes = ["ideal"] + result_modes(modes, True)
     windows = loss_windows(scenario)
     return Result(scenario, modes, first.t, first.p, first.fix_t, first.fix_y, first.r_hat,
                   power, losses_db(power, windows), windows, engine,

@@ -115,7 +115,10 @@ def _check_scenario_file(path, data, profiles):
 @dataclass
 class RunConfig:
     """Every parameter of a closed-loop run (SI units). ``t_d_hat`` None means "= t_d";
-    ``horizon`` (the predictors' longest look-ahead) None means max(1 s, 10 T_M)."""
+    ``horizon`` (the predictors' longest look-ahead) None means max(1 s, 10 T_M). ``bits``: the
+    RIS phase resolution, 1..4 or "continuous" (:func:`~ris_predictive_control.cosim.run.simulate`
+    then also gives the ideal beam with those phases, and measures every loss against the ideal
+    beam with continuous phase); None, the default, runs the table given (the shipped one)."""
 
     duration: float = 1.5
     T: float = k.T_CONTROL
@@ -136,6 +139,7 @@ class RunConfig:
     jitter: float = 0.0
     dropout: float = 0.0
     horizon: float = None
+    bits: object = None
 
     # default look-ahead cap: the FMU's 1 s, or ten fix periods when T_M is long
     HORIZON_PERIODS = 10
@@ -174,6 +178,13 @@ class RunConfig:
             if name == "dropout" and value >= 1:
                 raise ValueError(f"{label} must be a probability in [0, 1), got {value!r}")
             return value
+        if name == "bits":
+            if value is None or value == "continuous" or (
+                    isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+                    and 1 <= value <= k.LUT_MAX_STATE_BITS):
+                return value if value is None or isinstance(value, str) else int(value)
+            raise ValueError(f"{label} must be an integer in 1..{k.LUT_MAX_STATE_BITS} or "
+                             f"'continuous', got {value!r}")
         if name in ("power", "reflection"):
             return check_choice(f"{name} model", value,
                                 POWER_MODELS if name == "power" else REFLECTION_MODELS)

@@ -9,8 +9,9 @@ for throughput:
   realisation;
 * ``ideal`` is evaluated once per trajectory;
 * every scheme's settings go through a compiled C kernel (``fmu_src/kernels/batch.c``,
-  multi-versioned for AVX2 / AVX-512). Varactor reflection needs the LUT bin of each phase, so
-  the kernel computes the phases in the reference's order; ideal reflection needs only
+  multi-versioned for AVX2 / AVX-512). A reflection by bins (varactor, or ideal with a
+  quantised phase) needs the LUT bin of each phase, so the kernel computes the phases in the
+  reference's order; ideal reflection with continuous phase needs only
   exp(j k (|r - c| - |p - c|)) per cell, the BS distance cancelling; a setting held from the
   previous step (``naive`` between fixes) keeps its phases or distances;
 * the Kalman modes' predictions run in C with the controller FMU's filters
@@ -84,10 +85,11 @@ _TERMS_LOCK = threading.Lock()
 
 def _channel_terms(plant, p, keep):
     """The channel terms of the true positions p (K, 3): see :meth:`_KernelPlant.channel_terms`
-    (the phasors only for varactor reflection or a deterministic path, which many realizations
+    (the phasors only for a reflection by bins or a deterministic path, which many realizations
     share). With ``keep`` (a deterministic path) they are kept for the next call, so a study
     that sweeps sigma_n, t_d or the schemes over one path computes them once (read-only arrays;
-    they depend on p, the RIS, r_tx, q, the power and reflection models; at most _TERMS_KEEP
+    they depend on p, the RIS, r_tx, q, the power model and whether the reflection is by bins
+    (:func:`~ris_predictive_control.cosim.engines.reference.bin_reflection`); at most _TERMS_KEEP
     paths of up to CACHE_CELLS values each are kept)."""
     cfg = plant.cfg
     p = np.ascontiguousarray(p, dtype=float)
@@ -96,7 +98,7 @@ def _channel_terms(plant, p, keep):
     if keep:
         key = (hashlib.blake2b(p.tobytes(), digest_size=16).digest(), p.shape, cfg.M, cfg.N,
                cfg.frequency, tuple(np.asarray(cfg.r_tx, float)), cfg.q, cfg.power,
-               cfg.reflection)
+               plant.g_re is None)
         with _TERMS_LOCK:
             if key in _TERMS_CACHE:
                 _TERMS_CACHE.move_to_end(key)
@@ -148,10 +150,10 @@ class _KernelPlant(Plant):
     def channel_terms(self, p, phasor):
         """The true-UE terms of positions p (K, 3), in C (kernel ``risChannelTerms``), each
         (K, C) or None: (w, dist, a_re, a_im), the weight and the distance |p - c| (for the ideal
-        sums; None under varactor reflection) and, with ``phasor``, a = w exp(-j k path)."""
+        sums; None for a reflection by bins) and, with ``phasor``, a = w exp(-j k path)."""
         self._check_reach(p, "true positions")
         K, C = len(p), self.geometry.size
-        ideal = self.g_re is None                   # varactor sums need only the phasors
+        ideal = self.g_re is None                   # sums by bins need only the phasors
         w, dist = (np.empty((K, C)), np.empty((K, C))) if ideal else (None, None)
         a_re, a_im = (np.empty((K, C)), np.empty((K, C))) if phasor else (None, None)
         if self.kernel["risChannelTerms"](
@@ -169,7 +171,7 @@ class _KernelPlant(Plant):
         r = np.ascontiguousarray(r, dtype=float)
         self._check_reach(r, "predicted positions")
         w, dist, a_re, a_im = traj.terms
-        if w is None:                                       # varactor reflection
+        if w is None:                               # reflection by bins (bin_reflection)
             return self._phasor_sums(r, a_re, a_im)
         S, K = r.shape[:2]
         held = np.zeros(S, dtype=bool)
@@ -212,6 +214,7 @@ class BatchEngine:
     """
 
     name = "batch"
+    quantises_ideal = True      # its Plant applies ideal reflection's quantised phases (bits)
 
     def __init__(self, scenario, modes, lut, workers=2):
         self.scenario, self.modes = scenario, modes

@@ -12,6 +12,7 @@ import numpy as np
 from ...controller.beamformer import phases
 from ...controller.kalman import KALMAN_MODES
 from ...controller.kalman import predict_run as kalman_predict_run
+from ...controller.lut import uniform_phase
 from ...controller.predictor import predict_run
 from ...physics.cell import reflection_coefficient
 from ...physics.geometry import RISGeometry
@@ -32,6 +33,19 @@ def predicted_positions(mode, fix_y, fix_t, t, cfg):
     return predict_run(mode, fix_y, fix_t, t, cfg.T_M, cfg.t_d_hat, cfg.horizon)["r_hat"]
 
 
+def bin_reflection(cfg, lut):
+    """The reflection coefficient of each of the table's bins, complex (L,), or None where the
+    cell takes the desired phase exactly (ideal reflection, continuous phase): under varactor
+    reflection Gamma(V) of the bin's voltage; under ideal reflection with ``cfg.bits`` = B, unit
+    amplitude at the bin centre's phase quantised to 2^B uniform levels (the bins' edges hold
+    the levels' decision boundaries, L being a multiple of 2^B)."""
+    if cfg.reflection == "varactor":
+        return reflection_coefficient(lut.voltages)
+    if isinstance(cfg.bits, int):
+        return np.exp(1j * uniform_phase(lut.centres, cfg.bits))
+    return None
+
+
 class Plant:
     """Channel and reflection model of one run configuration (reused over realizations)."""
 
@@ -40,7 +54,7 @@ class Plant:
         self.geometry = RISGeometry(cfg.M, cfg.N, cfg.frequency)
         self.channel = Channel(self.geometry, cfg.r_tx, cfg.p_tx, cfg.q)
         self.lut = lut
-        self.gamma_of_bin = reflection_coefficient(lut.voltages) if cfg.reflection == "varactor" else None
+        self.gamma_of_bin = bin_reflection(cfg, lut)
         self._terms_key, self._terms = None, None
 
     def chunks(self, p, key):
@@ -75,6 +89,7 @@ class ReferenceEngine:
     :func:`~ris_predictive_control.cosim.run.simulate`."""
 
     name = "reference"
+    quantises_ideal = True      # its Plant applies ideal reflection's quantised phases (bits)
 
     def __init__(self, scenario, modes, lut):
         self.scenario, self.modes = scenario, modes

@@ -61,10 +61,10 @@ def run_point(study_data, params, engine="reference"):
         "engines": result.extra["engines"],
         "realizations": scenario.config.realizations,
         "n_steps": scenario.config.n_steps,
-        "losses_db": {m: {w: finite_or_none(v) for w, v in result.losses_db[m].items()}
-                      for m in study.modes},
+        "losses_db": {m: {w: finite_or_none(v) for w, v in losses.items()}
+                      for m, losses in result.losses_db.items()},      # ideal-q too (bits)
         "per_realization": {m: {w: [finite_or_none(v) for v in values]
-                                for w, values in per[m].items()} for m in study.modes},
+                                for w, values in per[m].items()} for m in result.losses_db},
         "wall_s": time.perf_counter() - start,
     }
     if study.series:

@@ -21,7 +21,7 @@ from pathlib import Path
 from ...physics.datafiles import read_json
 from ..files import atomic_write, published_together
 from ..plots import plot_study
-from ..run import RunWarning
+from ..run import RunWarning, result_modes
 
 RESULTS_FILE = "points.jsonl"
 RESULT_FILES = ("results.csv", "results.json")
@@ -123,7 +123,7 @@ def record_problem(rec):
             and [key.get("params"), key.get("engine"), key.get("seed")]
             == [rec["params"], rec["engine"], rec["seed"]]):
         return "its key does not match its params, engine and seed"
-    modes = set(key["modes"])
+    modes = set(result_modes(key["modes"], rec["params"].get("bits") is not None))
     problem = _losses_problem(rec, modes)
     if problem is None and "series" in rec:
         problem = _series_problem(rec["series"], modes)
@@ -349,7 +349,7 @@ def write_csv(study, records, path):
     where a loss is not finite)."""
     axes = list(study.axes)
     windows = windows_of(records)
-    columns = [f"{m}:{w}" for m in study.modes for w in windows]
+    columns = [f"{m}:{w}" for m in study.reported_modes for w in windows]
 
     def write(f):
         w = csv.writer(f)
@@ -357,7 +357,7 @@ def write_csv(study, records, path):
         for rec in records:
             row = [rec["params"][a] for a in axes] + [rec["seed"], rec["realizations"]]
             row += ["" if rec["losses_db"][m].get(win) is None else f"{rec['losses_db'][m][win]:.6g}"
-                    for m in study.modes for win in windows]
+                    for m in study.reported_modes for win in windows]
             w.writerow(row)
     atomic_write(path, write)
 
@@ -396,10 +396,11 @@ def summary_table(study, records, window=None):
     window = window or study.plot.get("window", "whole")
     axes = list(study.axes)
     out = io.StringIO()
-    out.write("".join(f"{a:>14}" for a in axes) + "".join(f"{m:>10}" for m in study.modes) + "\n")
+    out.write("".join(f"{a:>14}" for a in axes)
+              + "".join(f"{m:>10}" for m in study.reported_modes) + "\n")
     for rec in records:
         out.write("".join(_cell(rec["params"][a]) for a in axes))
-        for m in study.modes:
+        for m in study.reported_modes:
             v = rec["losses_db"][m].get(window)
             out.write(f"{'-':>10}" if v is None else f"{v:>10.4g}")
         out.write("\n")

@@ -20,7 +20,7 @@ import numpy as np
 from ...controller.kalman import OPTION_NAMES, KalmanOptions
 from ...physics.checks import check_choice
 from ...physics.datafiles import read_json
-from ..run import check_schemes
+from ..run import check_schemes, result_modes
 from ..scenarios import DEFAULT_PROFILE, data_file, load_scenario, shipped_names
 
 STUDY_DIR = Path(__file__).parents[1] / "studies"
@@ -163,6 +163,13 @@ class Study:
     quick: bool = False
 
     @property
+    def reported_modes(self):
+        """The modes its records hold losses of: :attr:`modes`, then the ideal beam with the
+        quantised phases (``ideal-q``) in a study that sets ``bits``."""
+        return result_modes(self.modes, "bits" in self.axes
+                            or self.parameters.get("bits") is not None)
+
+    @property
     def size(self):
         """Number of grid points (the product of the axis lengths)."""
         return math.prod(len(values) for values in self.axes.values())
@@ -233,8 +240,10 @@ def _check_plot(plot, axes, parameters, where):
         if not (isinstance(name, str) and values is not None):
             raise ValueError(f"{where}: plot {key} must name an axis or a parameter (axes: "
                              f"{', '.join(axes)}), got {name!r}")
-        if plot["kind"] != "bars" and not all(_is_number(v) for v in values):
-            raise ValueError(f"{where}: plot {key} {name!r} must have numeric values")
+        categorical = plot["kind"] == "bars" or (key == "x" and plot.get("xcategorical"))
+        if not categorical and not all(_is_number(v) for v in values):
+            raise ValueError(f"{where}: plot {key} {name!r} must have numeric values (or the "
+                             "plot \"xcategorical\": true)")
     for key in ("xscale", "yscale"):
         if key in plot:
             check_choice(f"plot {key} in {where}", plot[key], ("linear", "log"))
