@@ -14,6 +14,8 @@ from .scenarios import RunConfig, load_scenario
 
 # the issue's agreement with the literature's figures, dB (1 and 2 bits, ideal reflection)
 AGREEMENT_DB = 0.5
+# a standard error this small is rounding: the value is the same in every realisation
+ROUNDING_DB = 1e-12
 
 
 def large_array_gain(reflection, bits, unit_amplitude=False):
@@ -43,6 +45,14 @@ def _reflection(record):
     if "reflection" in record["params"]:
         return record["params"]["reflection"]
     return load_scenario(record["scenario"], profile=record["profile"]).config.reflection
+
+
+def _cell(e, fmt):
+    """An estimate as a cell; one that is the same in every realisation (the ideal beam on a
+    deterministic path) without its rounding-sized standard error."""
+    if e is not None and e.se is not None and e.se <= ROUNDING_DB:
+        e = e._replace(se=None)
+    return format_estimate(e, fmt)
 
 
 def _bits_label(bits):
@@ -79,14 +89,14 @@ def quantisation_lines(study, records, fmt):
         row = [b, fmt(quantisation_loss_db(b))]
         for refl, per in ours.items():
             e = per.get(b)
-            row += [format_estimate(e, fmt),
+            row += [_cell(e, fmt),
                     "-" if e is None else f"{e.value - quantisation_loss_db(b):+.3f}",
                     fmt(table_loss_db(refl, b))]
             row += [fmt(table_loss_db(refl, b, unit_amplitude=True))] if refl != "ideal" else []
         rows.append(row)
     lines = [f"**Quantisation loss of the ideal beam** (`{QUANTISED_IDEAL}`, `{window}` window, "
              "dB, against the ideal beam with continuous phase under the same reflection; "
-             "every realisation alike)", "", markdown_table(header, rows), ""]
+             "exact: the same in every realisation)", "", markdown_table(header, rows), ""]
     lines += _agreement_lines(ours, fmt)
     lines += _scheme_lines(study, records, window, fmt)
     return lines
@@ -105,8 +115,23 @@ def _agreement_lines(ours, fmt):
                  f"{fmt(quantisation_loss_db(b))})" for (b, e), g in zip(pairs, gaps)]
         lines += [f"Under `{refl}` reflection the ideal beam loses " + " and ".join(parts)
                   + f": {'within' if within else 'not within'} {AGREEMENT_DB} dB of the "
-                  "uniform-quantisation figures.", ""]
+                  "uniform-quantisation figures." + _split(refl, pairs, fmt), ""]
     return lines
+
+
+def _split(reflection, pairs, fmt):
+    """For a cell other than the ideal one: how much of the difference from the literature the
+    tables put on the span (phase only) and how much on the amplitude."""
+    if reflection == "ideal":
+        return ""
+    parts = []
+    for b, _ in pairs:
+        phase_only = table_loss_db(reflection, b, unit_amplitude=True)
+        parts.append(f"{fmt(quantisation_loss_db(b) - phase_only)} dB from the span and "
+                     f"{fmt(phase_only - table_loss_db(reflection, b))} dB from the amplitude "
+                     f"for {_bits_label(b)}")
+    return (" The tables' large-array estimate puts " + ", ".join(parts)
+            + " of the difference (columns `phase only` and `table, large array`).")
 
 
 def _scheme_lines(study, records, window, fmt):
@@ -120,8 +145,8 @@ def _scheme_lines(study, records, window, fmt):
     for key, by_bits in groups.items():
         for mode in study.reported_modes:
             rows.append(list(key) + [mode] + [
-                format_estimate(point_estimate(by_bits[b], mode, window), fmt)
+                _cell(point_estimate(by_bits[b], mode, window), fmt)
                 if b in by_bits else "-" for b in bits])
     return [f"**Loss against continuous phase** (`{window}` window, dB, mean ± standard error "
-            "over the realisations)", "",
+            f"over the realisations; `{QUANTISED_IDEAL}` exact)", "",
             markdown_table(others + ["mode"] + [_bits_label(b) for b in bits], rows), ""]

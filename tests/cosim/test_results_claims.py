@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ris_predictive_control.controller.lut import quantisation_loss_db
 from ris_predictive_control.cosim.sweep.study import load_study
 
 ROOT = Path(__file__).parents[2]
@@ -146,3 +147,30 @@ def test_every_stochastic_number_of_the_report_has_its_standard_error():
                     assert "±" in cell, (heading, row)
                     goal += 1
     assert goal > 50
+
+
+def test_bits_claims():
+    """bits.json and its report section: the ideal beam's quantisation loss is the same in
+    every realisation, within 0.5 dB of the uniform-quantisation figure for 1 and 2 bits under
+    ideal reflection, below it for every B under varactor reflection, and every loss falls
+    with the bits (the points of one sigma_n share their realisations)."""
+    recs = points("bits")
+    for r in recs:
+        per = r["per_realization"]["ideal-q"]["whole"]
+        assert max(per) - min(per) <= 1e-12, r["params"]
+    for r in recs:
+        b = r["params"]["bits"]
+        if isinstance(b, int):
+            ours, theory = loss(r, "ideal-q"), quantisation_loss_db(b)
+            if r["params"]["reflection"] == "ideal" and b <= 2:
+                assert abs(ours - theory) <= 0.5, r["params"]
+            if r["params"]["reflection"] == "varactor":
+                assert ours < theory, r["params"]
+    order = [1, 2, 3, 4, "continuous"]
+    for refl in ("ideal", "varactor"):
+        for sigma in (0.01, 0.1, 1.0):
+            line = {r["params"]["bits"]: r for r in recs if r["params"]["reflection"] == refl
+                    and r["params"]["sigma_n"] == sigma}
+            for mode in ("naive", "ops", "opa", "ideal-q"):
+                values = [loss(line[b], mode) for b in order]
+                assert all(a > b for a, b in zip(values, values[1:])), (refl, sigma, mode)
