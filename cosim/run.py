@@ -161,7 +161,8 @@ class Result:
     fix_t : (Q,) s and fix_y : (Q, 3) m, the fixes (first realization);
     r_hat : dict scheme -> (K, 3) m, the positions the settings were computed for (as computed,
     before the delay line; first realization);
-    power_dbm : dict scheme -> (R, K) dBm; losses_db : dict scheme -> {window: dB};
+    power_dbm : dict scheme -> (R, K) dBm (in a run with ``bits``: 'ideal' with continuous
+    phase, :data:`QUANTISED_IDEAL` with the run's); losses_db : dict scheme -> {window: dB};
     windows : dict name -> step slice; engine : str; wall_s : float, s;
     extra : dict, ``engines`` (mode -> where it ran: the engine, or 'python' for a mode the FMU
     lacks) and, for the FMU engine, ``fmi``.

@@ -97,3 +97,14 @@ def test_bits_are_checked_and_not_mixed_with_a_table():
     ideal = load_scenario("ue1", profile="as-printed", reflection="ideal", bits=2, duration=0.1)
     with pytest.raises(ValueError, match="does not quantise ideal reflection"):
         simulate(ideal, ["naive"], engine="blocks")
+
+
+def test_a_varactor_bits_run_is_the_same_in_every_engine():
+    """The B-bit table reaches the FMU as its lut_file and the block loop as its LUT."""
+    sc = load_scenario("ue1", profile="as-printed", bits=1, sigma_n=0.1, duration=0.2, M=8, N=8)
+    ref = simulate(sc, ["naive", "ops"])
+    for engine, options in (("blocks", {}), ("fmu", {"fmi_version": 3})):
+        other = simulate(sc, ["naive", "ops"], engine=engine, **options)
+        for mode in ("naive", "ops", QUANTISED_IDEAL):
+            assert other.losses_db[mode]["whole"] == pytest.approx(
+                ref.losses_db[mode]["whole"], abs=1e-9), (engine, mode)
