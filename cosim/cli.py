@@ -54,6 +54,11 @@ def _bits(text):
     return bits
 
 
+def _run_bits(text):
+    """``run --bits``: 1..4 or 'continuous' (RunConfig.bits)."""
+    return _bits(text) or "continuous"
+
+
 def _run_options(command):
     """The scenario and its run options, shared by ``run`` and ``ssp``."""
     command.add_argument("scenario", help="shipped scenario name (see `ris-cosim scenarios`) or "
@@ -83,6 +88,10 @@ def _run_parser(sub):
     run.add_argument("--fmi", type=int, choices=[2, 3],
                      help="FMI version of the controller FMU (fmu engine; default 2)")
     run.add_argument("--realizations", type=int)
+    run.add_argument("--bits", type=_run_bits,
+                     help="RIS phase resolution, 1..4 or continuous: every scheme quantised, "
+                          "the losses against the continuous-phase ideal, and ideal-q "
+                          "(docs/physics.md 3)")
     run.add_argument("--out", default="out", help="output folder (default ./out)")
 
     ssp = sub.add_parser("ssp", help="write a scenario's closed loop as an SSP archive of FMUs "

@@ -28,7 +28,7 @@ from .ssp import check_exportable, timing, write_archive
 RUN_OPTIONS = {"sigma_n": ("sigma_n", "--sigma-n"), "td": ("t_d", "--td"),
                "td_hat": ("t_d_hat", "--td-hat"), "tm": ("T_M", "--tm"),
                "duration": ("duration", "--duration"), "seed": ("seed", "--seed"),
-               "realizations": ("realizations", "--realizations")}
+               "realizations": ("realizations", "--realizations"), "bits": ("bits", "--bits")}
 
 
 class _Progress:

@@ -2,11 +2,14 @@
 against continuous phase follows the uniform-quantisation figure under ideal reflection, the
 tables' large-array estimate under varactor reflection, and falls with the bits."""
 
+import json
+
 import numpy as np
 import pytest
 
 from ris_predictive_control.controller.lut import PhaseLUT, quantisation_loss_db, uniform_phase
 from ris_predictive_control.cosim.bits_report import AGREEMENT_DB, table_loss_db
+from ris_predictive_control.cosim.cli import main
 from ris_predictive_control.cosim.run import QUANTISED_IDEAL, simulate
 from ris_predictive_control.cosim.scenarios import RunConfig, load_scenario
 from ris_predictive_control.cosim.sweep.execute import run_sweep
@@ -108,3 +111,14 @@ def test_a_varactor_bits_run_is_the_same_in_every_engine():
         for mode in ("naive", "ops", QUANTISED_IDEAL):
             assert other.losses_db[mode]["whole"] == pytest.approx(
                 ref.losses_db[mode]["whole"], abs=1e-9), (engine, mode)
+
+
+def test_run_bits_writes_the_quantised_ideal_beam(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", "ue1", "--engine", "batch", "--reflection", "ideal", "--bits", "2",
+                 "--duration", "0.3", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["parameters"]["bits"] == 2
+    assert abs(summary["losses_db"][QUANTISED_IDEAL]["whole"] - quantisation_loss_db(2)) \
+        <= AGREEMENT_DB
+    assert f"{QUANTISED_IDEAL}_power_dBm" in (out / "timeseries.csv").read_text().split("\n")[0]
