@@ -30,7 +30,7 @@ RUN_OPTIONS = {"sigma_n": ("sigma_n", "--sigma-n"), "td": ("t_d", "--td"),
                "td_hat": ("t_d_hat", "--td-hat"), "tm": ("T_M", "--tm"),
                "duration": ("duration", "--duration"), "seed": ("seed", "--seed"),
                "realizations": ("realizations", "--realizations"), "ues": ("K", "--ues"),
-               "slot": ("slot", "--slot")}
+               "slot": ("slot", "--slot"), "bits": ("bits", "--bits")}
 
 
 class _Progress:

@@ -117,7 +117,10 @@ def _check_scenario_file(path, data, profiles):
 @dataclass
 class RunConfig:
     """Every parameter of a closed-loop run (SI units). ``t_d_hat`` None means "= t_d";
-    ``horizon`` (the predictors' longest look-ahead) None means max(1 s, 10 T_M)."""
+    ``horizon`` (the predictors' longest look-ahead) None means max(1 s, 10 T_M). ``bits``: the
+    RIS phase resolution, 1..4 or "continuous" (:func:`~ris_predictive_control.cosim.run.simulate`
+    then also gives the ideal beam with those phases, and measures every loss against the ideal
+    beam with continuous phase); None, the default, runs the table given (the shipped one)."""
 
     duration: float = 1.5
     T: float = k.T_CONTROL
@@ -141,6 +144,7 @@ class RunConfig:
     K: int = 1
     slot: float = k.SLOT
     switch_ahead: bool = True
+    bits: object = None
 
     # default look-ahead cap: the FMU's 1 s, or ten fix periods when T_M is long
     HORIZON_PERIODS = 10
@@ -185,6 +189,13 @@ class RunConfig:
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{label} must be true or false, got {value!r}")
             return bool(value)
+        if name == "bits":
+            if value is None or value == "continuous" or (
+                    isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+                    and 1 <= value <= k.LUT_MAX_STATE_BITS):
+                return value if value is None or isinstance(value, str) else int(value)
+            raise ValueError(f"{label} must be an integer in 1..{k.LUT_MAX_STATE_BITS} or "
+                             f"'continuous', got {value!r}")
         if name in ("power", "reflection"):
             return check_choice(f"{name} model", value,
                                 POWER_MODELS if name == "power" else REFLECTION_MODELS)
