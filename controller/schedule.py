@@ -1,36 +1,20 @@
-"""Which UE the RIS serves when: the round-robin TDMA schedule of the controller.
+"""Which UE the RIS serves when: the controller's side of the TDMA schedule.
 
-The BS schedules the UEs in advance, one slot each in turn. A setting takes the control delay
-t_d to act, so the controller prepares the beam for the UE scheduled at t + t_hat_d, not for the
-one scheduled now (``switch_ahead``); the naive switch, which follows the current slot, leaves
-the RIS on the previous UE for t_d after every slot boundary. The FMU's ``schedule.c`` applies
-the same rule, double for double.
+The BS schedules the UEs in advance, one slot each in turn (:mod:`~ris_predictive_control.
+physics.slots`). A setting takes the control delay t_d to act, so the controller prepares the
+beam for the UE scheduled at t + t_hat_d, not for the one scheduled now (``switch_ahead``); the
+naive switch, which follows the current slot, leaves the RIS on the previous UE for t_d after
+every slot boundary.
 
->>> [slot_ue(t, 3, 0.01) for t in (0.0, 0.0099, 0.01, 0.03, 0.035)]
-[1, 1, 2, 1, 1]
+>>> served_ue(0.005, 3, 0.01, 0.02), served_ue(0.005, 3, 0.01, 0.02, switch_ahead=False)
+(3, 1)
 """
-
-import math
 
 import numpy as np
 
-from ..physics import constants as k
+from ..physics.slots import slot_ue, slot_ues
 
-_EXACT_LIMIT = 2.0**53     # beyond it floor() has no fraction left to drop: the schedule is off
-
-
-def slot_ue(t, K, slot):
-    """The UE (1..K) whose slot holds the time ``t``: slot floor(t / slot) modulo K.
-
-    A time within SLOT_TOLERANCE slots below a boundary (t = 0.03 with slot = 0.01 gives
-    2.9999999999999996 slots) starts the next slot, so the boundaries fall where a master that
-    counts control steps puts them. A slot count beyond 2^53 (a degenerate slot) gives UE 1.
-    """
-    x = t / slot + k.SLOT_TOLERANCE
-    if not abs(x) < _EXACT_LIMIT:
-        return 1
-    r = math.fmod(math.floor(x), K)
-    return int(r + K if r < 0 else r) + 1
+__all__ = ["slot_ue", "slot_ues", "served_ue", "served_ues"]
 
 
 def served_ue(t, K, slot, t_d_hat, switch_ahead=True, ue=0):
@@ -43,15 +27,6 @@ def served_ue(t, K, slot, t_d_hat, switch_ahead=True, ue=0):
     if 1 <= ue <= K:
         return int(ue)
     return slot_ue(t + t_d_hat if switch_ahead else t, K, slot)
-
-
-def slot_ues(t, K, slot):
-    """:func:`slot_ue` of every time in ``t`` (array), the same operations element by element:
-    int array of UEs 1..K."""
-    x = np.asarray(t, dtype=float) / slot + k.SLOT_TOLERANCE
-    exact = np.abs(x) < _EXACT_LIMIT
-    r = np.fmod(np.floor(np.where(exact, x, 0.0)), K)
-    return np.where(exact, np.where(r < 0, r + K, r).astype(int) + 1, 1)
 
 
 def served_ues(t, K, slot, t_d_hat, switch_ahead=True):

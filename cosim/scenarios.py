@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controller.schedule import slot_ues
+from ..physics.slots import slot_ues
 from ..physics import constants as k
 from ..physics.checks import check_choice, check_count, check_positive, check_vector
 from ..physics.datafiles import read_json

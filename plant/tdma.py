@@ -7,7 +7,7 @@ slot_ue`): the BS and the controller agree on it in advance.
 
 import numpy as np
 
-from ..controller.schedule import slot_ue
+from ..physics.slots import slot_ue
 from .blocks import Block
 
 
