@@ -15,11 +15,12 @@ from lxml import etree
 
 from ris_predictive_control.controller.observer import MODE_NUMBERS
 from ris_predictive_control.cosim.cli import main
+from ris_predictive_control.cosim.engines import batch as batch_engine
 from ris_predictive_control.cosim.engines import reference as reference_engine
 from ris_predictive_control.cosim.engines.ssp import localizer_seed
 from ris_predictive_control.cosim.estimates import standard_error
 from ris_predictive_control.cosim.losses import realization_losses
-from ris_predictive_control.cosim.realization import draw, realization_seeds
+from ris_predictive_control.cosim.realization import draw, draw_ues, realization_seeds
 from ris_predictive_control.cosim.run import simulate
 from ris_predictive_control.cosim.scenarios import available_scenarios, load_scenario
 from ris_predictive_control.cosim.ssp import (CONNECTIONS, check_exportable, parameters,
@@ -118,11 +119,12 @@ def test_libcosim_runs_the_ssp_as_the_reference_engine(name, sigma_n):
 
 
 def _twin_draw(scenario, seeds):
-    """The reference engine's draw with the Localizer FMU's own fixes (plant/noise.py)."""
+    """The engines' draw with the Localizer FMU's own fixes (plant/noise.py)."""
     cfg = scenario.config
-    t, p, _, _ = draw(scenario, seeds)
-    return (t, p, *localizer_fixes(t, p, cfg.T_M, cfg.sigma_n, localizer_seed(seeds),
-                                   cfg.dropout))
+    drawn = draw_ues(scenario, seeds)
+    drawn.fixes[0] = localizer_fixes(drawn.t, drawn.p, cfg.T_M, cfg.sigma_n,
+                                     localizer_seed(seeds), cfg.dropout)
+    return drawn
 
 
 def test_the_live_localizer_is_its_python_twin_in_the_loop(monkeypatch):
@@ -133,7 +135,7 @@ def test_the_live_localizer_is_its_python_twin_in_the_loop(monkeypatch):
                        realizations=2, seed=5)
     modes = ["ideal", "naive", "ops", "kf-cv"]
     ssp = simulate(sc, modes, "ssp", localizer="live")
-    monkeypatch.setattr(reference_engine, "draw", _twin_draw)
+    monkeypatch.setattr(reference_engine, "draw_ues", _twin_draw)
     ref = simulate(sc, modes, "reference")
     for m in modes:
         np.testing.assert_allclose(ssp.power_dbm[m], ref.power_dbm[m], rtol=0, atol=P_TOL)
@@ -149,9 +151,9 @@ def test_the_live_localizers_noise_gives_the_reference_mean_loss(monkeypatch):
     errors of the difference; a fixed seed set."""
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.5, realizations=100, seed=2026)
     modes = ["ideal", "naive", "ops", "opa"]
-    numpy_noise = simulate(sc, modes, "reference")
-    monkeypatch.setattr(reference_engine, "draw", _twin_draw)
-    fmu_noise = simulate(sc, modes, "reference")
+    numpy_noise = simulate(sc, modes, "batch")          # the reference's numbers, faster
+    monkeypatch.setattr(batch_engine, "draw_ues", _twin_draw)
+    fmu_noise = simulate(sc, modes, "batch")
     for m in modes[1:]:
         a, b = (realization_losses(r.power_dbm, r.windows)[m]["settled"]
                 for r in (numpy_noise, fmu_noise))
