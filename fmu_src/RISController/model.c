@@ -171,7 +171,7 @@ static Status screenFix(ModelInstance *comp, size_t k) {
     const FixRules rules = {d->T_M, d->horizon, d->outlier_gate};
     const double *y = d->y + 3 * k, yTime = d->y_time[k];
     UeTrack *track = &d->tracks[k];
-    char detail[128] = "", who[16] = "";
+    char detail[128] = "", who[32] = "";
     double residual = 0.0;
     FixVerdict verdict = takeFix(&track->screen, &track->estimator, &rules, y, yTime,
                                  comp->time, &residual);

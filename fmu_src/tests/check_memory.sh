@@ -108,7 +108,7 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
     "$python" -m pytest -q -p no:cacheprovider --rootdir "$root" \
         "$root/tests/fmu/test_fmu_reliability.py" "$root/tests/fmu/test_fmu_behaviour.py" \
         "$root/tests/fmu/test_fmu_properties.py" "$root/tests/fmu/test_fmu_vectors.py" \
-        "$root/tests/fmu/test_fmu_lut_files.py" \
+        "$root/tests/fmu/test_fmu_lut_files.py" "$root/tests/fmu/test_fmu_tdma.py" \
         "$root/tests/fmu/test_fmu_kalman.py::test_fmu_state_carries_the_whole_filter" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps" \
