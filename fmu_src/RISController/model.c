@@ -53,12 +53,6 @@ static Status validateParameters(ModelInstance *comp) {
         logError(comp, "M and N must be in 1..%d with M * N <= %d, got M = %llu, N = %llu.",
                  MAX_CELLS_PER_AXIS, MAX_CELLS, (unsigned long long)d->M,
                  (unsigned long long)d->N);
-    } else if (d->K < 1 || d->K > MAX_UES
-               || (comp->fmiVersion == FMIVersion2 && d->K > FMI2_K)) {
-        logError(comp, "K must be in 1..%d, got %llu.",
-                 comp->fmiVersion == FMIVersion2 ? FMI2_K : MAX_UES, (unsigned long long)d->K);
-    } else if (!(d->slot > 0.0) || !isfinite(d->slot)) {
-        logError(comp, "slot must be a positive number of seconds, got %g.", d->slot);
     } else if (orientation) {
         logError(comp, "Invalid RIS orientation: %s (tolerance %g).", orientation,
                  ORTHONORMAL_TOLERANCE);
@@ -212,15 +206,12 @@ static Status screenFix(ModelInstance *comp, size_t k) {
    first time a bad ue is seen) */
 static Status chooseUe(ModelInstance *comp) {
     ModelData *d = &comp->modelData;
+    const bool named = d->ue >= 1 && (uint64_t)d->ue <= d->K;
 
-    if (d->ue >= 1 && (uint64_t)d->ue <= d->K) {
-        d->ue_served = d->ue;
-        d->ueWarned = 0;
-        return OK;
-    }
-    d->ue_served = slotUe(d->switch_ahead ? comp->time + d->t_d_hat : comp->time, d->K,
-                          d->slot);
-    if (d->ue == 0) {
+    d->ue_served = named ? d->ue
+                         : slotUe(d->switch_ahead ? comp->time + d->t_d_hat : comp->time, d->K,
+                                  d->slot);
+    if (named || d->ue == 0) {
         d->ueWarned = 0;
         return OK;
     }
