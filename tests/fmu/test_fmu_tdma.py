@@ -237,29 +237,23 @@ def test_many_instances_with_different_k(version, controller):
     predicts as it does alone."""
     sizes = [1, 2, 3, 4] if version == 2 else [1, 2, 5, 7]
     steps = 150
+    data = {K: fixes(K, steps, period=30) for K in sizes}
 
     def run(instances):
-        out = {K: [] for K in sizes}
+        out = {K: [] for K in instances}
         for j in range(steps):
             for K, c in instances.items():
                 y, y_time = data[K]
                 c.set_fixes(y[j], y_time[j])
                 out[K].append(np.concatenate([c.outputs()["r_hat"], [c.ue_served()]]))
                 c.step(j * STEP, STEP)
-        return out
+        return {K: np.array(rows) for K, rows in out.items()}
 
-    data = {K: fixes(K, steps, period=30) for K in sizes}
     together = run({K: controller(version, mode="ops", K=K, slot=0.004) for K in sizes})
     for K in sizes:
-        c = controller(version, mode="ops", K=K, slot=0.004)
-        y, y_time = data[K]
-        mine = []
-        for j in range(steps):
-            c.set_fixes(y[j], y_time[j])
-            mine.append(np.concatenate([c.outputs()["r_hat"], [c.ue_served()]]))
-            c.step(j * STEP, STEP)
-        np.testing.assert_array_equal(np.array(together[K]), np.array(mine))
-        assert len({int(row[-1]) for row in mine}) == K
+        alone = run({K: controller(version, mode="ops", K=K, slot=0.004)})[K]
+        np.testing.assert_array_equal(together[K], alone)
+        assert len(set(alone[:, -1])) == K
 
 
 @pytest.mark.parametrize("version", VERSIONS)
