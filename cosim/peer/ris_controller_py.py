@@ -1,6 +1,7 @@
 """The Python reference controller packaged as an FMI 2 co-simulation FMU with pythonfmu: the
-peer baseline of `ris-cosim bench` (same interface names as our C FMU: y[1..3], y_time in;
-r_hat[1..3], V[m,n] out). Build: pythonfmu build -f ris_controller_py.py"""
+peer baseline of `ris-cosim bench` (one UE: y[1..3], y_time in, where our C FMU has UE 1's
+y[1,1..3], y_time[1]; r_hat[1..3], V[m,n] out, as ours). Build: pythonfmu build -f
+ris_controller_py.py"""
 
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
