@@ -18,7 +18,8 @@ vectors = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(vectors)
 
 
-@pytest.mark.parametrize("path", vectors.case_files(), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", vectors.case_files() + vectors.tdma_case_files(),
+                         ids=lambda p: p.stem)
 def test_python_controller_reproduces_the_vectors(path, tmp_path):
     params, expected = vectors.read_case(path)
     if params["mode"] in vectors.EXACT_MODES:
@@ -26,7 +27,7 @@ def test_python_controller_reproduces_the_vectors(path, tmp_path):
         return
     (tmp_path / path.name).write_text(vectors.case_text(path.stem))   # BLAS may round otherwise
     _, got = vectors.read_case(tmp_path / path.name)
-    assert not len(vectors.differing_rows(got, expected, params["mode"]))
+    assert not len(vectors.differing_rows(got, expected, params["mode"], params.get("K")))
 
 
 def test_vector_files_and_cases_match():

@@ -21,17 +21,6 @@ def held(fixes, t):
     return [f for f in fixes if f[0] <= t + 1e-12][-1]
 
 
-@pytest.mark.parametrize("path", vectors.tdma_case_files(), ids=lambda p: p.stem)
-def test_python_controller_reproduces_the_tdma_vectors(path, tmp_path):
-    params, expected = vectors.read_case(path)
-    if params["mode"] in vectors.EXACT_MODES:
-        assert vectors.case_text(path.stem) == path.read_text()
-        return
-    (tmp_path / path.name).write_text(vectors.case_text(path.stem))   # BLAS may round otherwise
-    _, got = vectors.read_case(tmp_path / path.name)
-    assert not len(vectors.differing_rows(got, expected, params["mode"], params["K"]))
-
-
 def test_tdma_vector_files_and_cases_match():
     assert sorted(f.stem for f in vectors.tdma_case_files()) == sorted(vectors.TDMA_CASES)
 
