@@ -382,3 +382,39 @@ def plot_analysis(result, out_dir):
     fig.tight_layout()
     save_figure(fig, paths[1], STUDY_DPI)
     return paths
+
+
+def plot_switch(panels, path, modes=("naive", "opa", "adaptive")):
+    """The TDMA figure: per K (columns) the system loss (top) and the sum rate (bottom) against
+    the slot length, each mode with the setting prepared ahead (solid) and with the naive
+    switch (dashed), the ideal beam's sum rate in black. ``panels``: K -> [(slot, ahead
+    record, naive-switch record)] (:func:`~ris_predictive_control.cosim.tdma_report.pairs`)."""
+    fig = Figure(figsize=(3.6 * len(panels), 6.4), layout="constrained")
+    axes = fig.subplots(2, len(panels), squeeze=False, sharex=True)
+    for col, (K, rows) in enumerate(panels.items()):
+        slots = [slot for slot, _, _ in rows]
+        top, bottom = axes[0][col], axes[1][col]
+        for m in modes:
+            for i, style in ((1, "-"), (2, "--")):
+                loss = [point_estimate(r[i], m, "whole").value for r in rows]
+                top.plot(slots, loss, style, color=_colour(m), marker=".",
+                         label=f"{m}, {'ahead' if i == 1 else 'naive switch'}")
+        for m, colour in (("ideal", "black"), ("opa", _colour("opa"))):
+            for i, style in ((1, "-"), (2, "--")):
+                rate = [np.mean(r[i]["rates"][m]["whole"]) for r in rows]
+                if m == "ideal" and i == 2:
+                    continue                       # the ideal beam has no switch to choose
+                bottom.plot(slots, rate, style, color=colour, marker=".",
+                            label=m if m == "ideal" else
+                            f"{m}, {'ahead' if i == 1 else 'naive switch'}")
+        top.set(title=f"K = {K}", xscale="log", yscale="log")
+        bottom.set(xscale="log", xlabel="slot length (s)")
+        for ax in (top, bottom):
+            ax.grid(True, which="both", alpha=0.3)
+        if col == 0:
+            top.set_ylabel("system loss vs ideal (dB)")
+            bottom.set_ylabel("sum rate (bit/s/Hz)")
+    axes[0][0].legend(fontsize=7)
+    axes[1][0].legend(fontsize=7)
+    save_figure(fig, path)
+

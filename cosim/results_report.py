@@ -280,7 +280,7 @@ def study_markdown(study, records, figure_path, base):
             rows.append([name, paper or "-"] + [format_estimate(ours[p], fmt)
                                                 for p in c["columns"]])
         lines += [markdown_table(header, rows), ""]
-    lines += switch_lines(study, records)
+    lines += switch_lines(study, records, figure_path, base)
     lines += crossing_lines(study, records)
     lines += lowest_scheme_lines(study, records) + margin_lines(study, records)
     lines += quantisation_lines(study, records, fmt)

@@ -7,7 +7,10 @@ two standard errors (the points of one K share their realisations: the study's
 ``common_seed``).
 """
 
+from pathlib import Path
+
 from .estimates import format_estimate, markdown_table, point_estimate, sample_estimate
+from .plots import plot_switch
 
 TABLE_MODES = ("naive", "opa", "adaptive")
 RATE_MODES = ("ideal", "opa")
@@ -17,7 +20,7 @@ def _fmt(value):
     return f"{value:.3g}" if abs(value) >= 0.01 else f"{value:.2g}"
 
 
-def _pairs(records, K):
+def pairs(records, K):
     """slot -> (ahead record, naive-switch record) of one K, in slot order."""
     by = {}
     for r in records:
@@ -70,19 +73,19 @@ def win_sentence(records, K, modes):
     """Where preparing ahead beats the naive switch for one K, in words: the slot lengths where
     it wins for every mode, those where the two runs are identical (t_d a whole number of
     schedule cycles K slot, so the UE scheduled t_d ago is the receiving one), and the rest."""
-    pairs = _pairs(records, K)
-    if not pairs:
+    points = pairs(records, K)
+    if not points:
         return None
-    wins = [s for s, a, n in pairs if ahead_wins(a, n, modes)]
-    same = [s for s, a, n in pairs if s not in wins and same_losses(a, n, modes)]
-    rest = [s for s, _, _ in pairs if s not in wins and s not in same]
+    wins = [s for s, a, n in points if ahead_wins(a, n, modes)]
+    same = [s for s, a, n in points if s not in wins and same_losses(a, n, modes)]
+    rest = [s for s, _, _ in points if s not in wins and s not in same]
 
     def ms(slots):
         return ", ".join(_ms(s) for s in slots) + " ms"
     parts = []
     if wins:
         parts.append(f"preparing the setting ahead has the lower system loss for every mode at "
-                     f"{'every slot length of the study' if len(wins) == len(pairs) else ms(wins)}")
+                     f"{'every slot length of the study' if len(wins) == len(points) else ms(wins)}")
     if same:
         parts.append(f"the two are identical at {ms(same)}, where t_d is a whole number of "
                      f"schedule cycles (K x slot) and the naive switch serves the receiving UE")
@@ -91,24 +94,32 @@ def win_sentence(records, K, modes):
     return f"K = {K}: " + "; ".join(parts) + "."
 
 
-def switch_lines(study, records, modes=None):
-    """The TDMA section's tables and sentences; [] for a study without a ``switch_ahead`` axis.
-    The table is for the scenario's K = 4 (or the study's first K): per slot length, the system
-    loss of a few modes with the setting prepared ahead and with the naive switch, and the sum
-    rate."""
+def switch_lines(study, records, figure_path, base, modes=None):
+    """The TDMA section's figure (next to the study's, ``tdma-switch.png``: ahead against the
+    naive switch for every K > 1), tables and sentences; [] for a study without a
+    ``switch_ahead`` axis. The tables are for the scenario's K = 4 (or the study's first K):
+    per slot length, the system loss of a few modes with the setting prepared ahead and with
+    the naive switch, the sum rate, and each UE's loss."""
     if "switch_ahead" not in study.axes or "slot" not in study.axes:
         return []
     modes = list(modes or study.modes)
     Ks = sorted({r["params"].get("K") for r in records if r["params"].get("K") is not None})
     if not Ks:
         return []
+    figure = Path(figure_path).with_name(f"{study.name}-switch.png")
+    panels = {k: pairs(records, k) for k in Ks if k > 1 and pairs(records, k)}
+    figure_lines = []
+    if panels and all("rates" in r for rows in panels.values() for row in rows for r in row[1:]):
+        plot_switch(panels, figure)
+        figure_lines = [f"![{study.name}: ahead against the naive switch]"
+                        f"({figure.relative_to(base).as_posix()})", ""]
     K = 4 if 4 in Ks else Ks[0]
     table_modes = [m for m in TABLE_MODES if m in modes]
     header = (["slot (ms)"] + [f"{m}: ahead / naive switch (dB)" for m in table_modes]
               + [f"sum rate {m}: ahead / naive switch (bit/s/Hz)" for m in RATE_MODES[1:]]
               + ["sum rate ideal (bit/s/Hz)"])
     rows = []
-    for slot, ahead, now in _pairs(records, K):
+    for slot, ahead, now in pairs(records, K):
         row = [_ms(slot)]
         for m in table_modes:
             row.append(f"{format_estimate(point_estimate(ahead, m, 'whole'), _fmt)} / "
@@ -118,8 +129,9 @@ def switch_lines(study, records, modes=None):
                        f"{format_estimate(_rate(now, m), _fmt)}")
         row.append(format_estimate(_rate(ahead, "ideal"), _fmt))
         rows.append(row)
-    lines = [f"**System loss (`whole` window) and sum rate, K = {K}**, mean ± standard error "
-             "over the realisations", "", markdown_table(header, rows), ""]
+    lines = figure_lines + [
+        f"**System loss (`whole` window) and sum rate, K = {K}**, mean ± standard error over "
+        "the realisations", "", markdown_table(header, rows), ""]
     lines += ue_lines(records, K, "opa" if "opa" in modes else modes[0])
     sentences = [win_sentence(records, k, modes) for k in Ks]
     lines += [s for s in sentences if s] + [""]
@@ -132,7 +144,7 @@ def ue_lines(records, K, mode):
     the setting prepared ahead and with the naive switch."""
     windows = [f"ue-{k}" for k in range(1, K + 1)]
     rows = []
-    for slot, ahead, now in _pairs(records, K):
+    for slot, ahead, now in pairs(records, K):
         rows.append([_ms(slot)] + [
             f"{format_estimate(point_estimate(ahead, mode, w), _fmt)} / "
             f"{format_estimate(point_estimate(now, mode, w), _fmt)}" for w in windows])
