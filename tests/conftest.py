@@ -17,6 +17,12 @@ What CI requires (``.ci/run`` sets both):
 * ``RIS_REQUIRE_TOOLS=1`` - the session refuses to start when something that tests skip without
   is missing although CI installs it: the ``[test]`` extra's packages (libcosimpy only where its
   environment marker installs it), valgrind, cmake and a C compiler.
+
+And one it sets for its pytest run only:
+
+* ``RIS_MEMORY_CHECK_FOLLOWS=1`` - ``fmu_src/tests/check_memory.sh`` runs next and repeats the
+  C harness under valgrind and the 10^7-step Kalman soak (under the sanitizers), so the pytest
+  copies of those two (tests/fmu/test_fmu_harness.py) are skipped to keep CI short.
 """
 
 import os

@@ -3,6 +3,7 @@ through dlopen: state round trip, error paths, bad inputs, random calls, the sha
 the FMUs ship and, where valgrind is installed, a memory check (the sanitizer build is
 fmu_src/tests/check_memory.sh). kalman_soak.c runs the Kalman modes' sources for 10^7 steps."""
 
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -54,6 +55,12 @@ def soak(tmp_path_factory):
     return exe
 
 
+# CI's check_memory.sh runs the soak (sanitizers) and the harness under valgrind right after
+CHECKED_NEXT = pytest.mark.skipif(os.environ.get("RIS_MEMORY_CHECK_FOLLOWS") == "1",
+                                  reason="check_memory.sh runs it next (RIS_MEMORY_CHECK_FOLLOWS)")
+
+
+@CHECKED_NEXT
 def test_kalman_covariances_over_ten_million_steps(soak):
     """kf-cv, kf-ca, imm and adaptive, 10^7 control steps each at sigma_n = 0.01, 1 and 100 m,
     a fix every 100 steps: every covariance symmetric (1e-12 relative) and positive definite
@@ -66,6 +73,7 @@ def test_kalman_covariances_over_ten_million_steps(soak):
                                     line.endswith(" 0 failures") for line in lines), lines
 
 
+@CHECKED_NEXT
 @pytest.mark.skipif(not shutil.which("valgrind"), reason="valgrind is not installed")
 @pytest.mark.parametrize("version", VERSIONS)
 def test_harness_under_valgrind(version, harness, extracted):

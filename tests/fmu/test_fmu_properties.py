@@ -579,7 +579,8 @@ STAT_KEYS = ("examples", "steps", "calls", "errors", "warnings", "capped", "kalm
 
 
 def run_machine(version, extracted, check, stats, target=TARGET, first_seed=None):
-    """Batches of 20 examples of the FMI ``version`` machine until ``target`` steps succeeded.
+    """Batches of 20 examples (fewer for a small target: one per 20 steps of it) of the FMI
+    ``version`` machine until ``target`` steps succeeded.
 
     ``first_seed``: batch b runs with the seed first_seed + b and no example database; None:
     as the profile says (ci: RIS_FUZZ_SEED + b; nightly: fresh seeds and the database).
@@ -600,7 +601,7 @@ def run_machine(version, extracted, check, stats, target=TARGET, first_seed=None
             batches += 1
             assert batches <= 100, f"only {stats['steps']} steps in 100 runs"
             run_state_machine_as_test(Test, settings=settings(
-                max_examples=20, stateful_step_count=40, deadline=None,
+                max_examples=min(20, -(-target // 20)), stateful_step_count=40, deadline=None,
                 suppress_health_check=list(HealthCheck), **fixed))
     finally:
         seeds = "fresh" if first_seed is None else f"{first_seed}..{first_seed + batches - 1}"
