@@ -17,9 +17,9 @@ from ..physics.checks import check_choice, check_count
 from ..physics.constants import NOISE_DBM
 from .bench import run_benchmarks, table
 from .files import check_targets, output_folder
-from .engines.ssp import localizer_seed
+from .engines.ssp import localizer_seeds
 from .fmu_info import describe
-from .realization import draw, realization_seeds
+from .realization import draw_ues, realization_seeds
 from .report import RUN_FILES, loss_table, rate_table, write_all
 from .run import ENGINES, check_schemes, simulate
 from .scenarios import DEFAULT_PROFILE, RunConfig, available_scenarios, load_scenario
@@ -108,16 +108,17 @@ def ssp(args):
     if r < 0:
         raise ValueError(f"--realization must be an integer >= 0, got {r}")
     seeds = realization_seeds(dataclasses.replace(cfg, realizations=r + 1))[r]
-    t, p, fix_t, fix_y = draw(scenario, seeds)
+    drawn = draw_ues(scenario, seeds)        # live: the Localizers draw their own fixes
     path = Path(args.out)
     if path.suffix != ".ssp":
         raise ValueError(f"--out must name an .ssp file, got {args.out}")
     check_targets([path])
-    write_archive(path, scenario, args.mode, t, p, fix_t, fix_y, localizer=localizer,
-                  seed=localizer_seed(seeds), lut=None)
+    write_archive(path, scenario, args.mode, drawn, localizer=localizer,
+                  seed=localizer_seeds(seeds, cfg.K), lut=None)
     tm = timing(cfg)
     print(f"wrote {path}: {scenario.name} ({scenario.profile}), mode {args.mode}, realization "
-          f"{r}, localizer {localizer}, {cfg.n_steps} steps of {cfg.T:g} s")
+          f"{r}, localizer {localizer}, {cfg.n_steps} steps of {cfg.T:g} s"
+          + (f", {cfg.K} UEs (TDMA, slot {cfg.slot:g} s)" if cfg.K > 1 else ""))
     print(f"timing mapped for a fixed-step master (docs/ssp.md): localizer lag {tm['lag']:g} s, "
           f"controller t_d_hat {tm['t_d_hat']:g} s and horizon {tm['horizon']:g} s, channel "
           f"t_d {tm['t_d']:g} s; P_r read at t_(k+1) is step k")

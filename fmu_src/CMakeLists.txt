@@ -277,7 +277,7 @@ function(add_model_fmus MODEL_NAME)
 endfunction()
 
 # the controller first; then each plant model whose folder is there
-foreach(model RISController UETrajectory Localizer RISChannel)
+foreach(model RISController UETrajectory Localizer RISChannel Scheduler)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${model}/fmu.cmake")
         add_model_fmus(${model})
     endif()

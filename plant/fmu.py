@@ -1,4 +1,5 @@
-"""Where the plant FMUs built from ``fmu_src/`` are (UETrajectory, Localizer, RISChannel).
+"""Where the plant FMUs built from ``fmu_src/`` are (UETrajectory, Localizer, RISChannel,
+Scheduler).
 
 ``pip install .`` installs them into the ``fmu/`` folder of the installed
 ``ris_predictive_control.plant`` package; ``RIS_FMU_DIR`` overrides it as for the controller
@@ -10,7 +11,7 @@ from pathlib import Path
 
 from ..physics.fmu_files import fmu_file
 
-PLANT_MODELS = ("UETrajectory", "Localizer", "RISChannel")
+PLANT_MODELS = ("UETrajectory", "Localizer", "RISChannel", "Scheduler")
 
 
 def plant_fmu_path(model, fmi_version=2):

@@ -2,8 +2,9 @@
 run by libcosim (the Open Simulation Platform's co-simulation library, an existing engine, FMI 2).
 
 Per realization and controller mode, the system (UETrajectory -> Localizer -> RISController ->
-RISChannel) is written unpacked into a scratch folder and run with libcosim's fixed-step
-algorithm at the control period T; the channel's ``P_r`` and ``P_ideal`` and the controller's
+RISChannel; with K > 1 UEs (TDMA, K <= 4) a UETrajectory and a Localizer per UE and a Scheduler
+that passes the receiving UE's position on to the channel) is written unpacked into a scratch
+folder and run with libcosim's fixed-step algorithm at the control period T; the channel's ``P_r`` and ``P_ideal`` and the controller's
 ``r_hat`` are read after every step and mapped back to the reference's steps
 (docs/ssp.md, "Timing"). The localizer replays the run's own fixes (``replay``, the default:
 the same numbers as every other engine) or draws its own seeded noise (``live``: the Localizer
@@ -16,9 +17,9 @@ import tempfile
 import numpy as np
 
 from ...plant.noise import localizer_fixes
-from ..realization import Realization, draw, realization_seeds
-from ..ssp import (CONTROLLER_LAG_STEPS, OUTPUT_LAG_STEPS, check_exportable, custom_lut,
-                   step_ns, write_system)
+from ..realization import Realization, draw_ues, localizer_seed_of, realization_seeds
+from ..ssp import (CONTROLLER_LAG_STEPS, check_exportable, custom_lut, output_lag_steps, step_ns,
+                   write_system)
 
 
 def _libcosim():
@@ -34,13 +35,32 @@ def _libcosim():
     return CosimExecution, CosimObserver, CosimVariableType.REAL
 
 
-def localizer_seed(seeds):
-    """The Localizer FMU's seed (an FMI 2 Integer, 0 .. 2^31 - 1) of a realization's seeds."""
-    return int(seeds[1].generate_state(1)[0] & 0x7FFFFFFF)
+def localizer_seed(seeds, ue=1):
+    """The Localizer FMU's seed (an FMI 2 Integer, 0 .. 2^31 - 1) of UE ``ue`` (1..K) from a
+    realization's seeds (UE 1: the realization's own localizer seed, as for one UE)."""
+    return int(localizer_seed_of(seeds[1], ue).generate_state(1)[0] & 0x7FFFFFFF)
 
 
-def run_system(folder, n_steps, T):
-    """Run the unpacked SSP in ``folder`` for the reference's ``n_steps`` steps of ``T`` s.
+def localizer_seeds(seeds, K):
+    """The K Localizer FMUs' seeds (:func:`localizer_seed`): an int for K = 1, else a list."""
+    out = [localizer_seed(seeds, ue) for ue in range(1, K + 1)]
+    return out[0] if K == 1 else out
+
+
+def live_draw(scenario, seeds):
+    """:func:`~..realization.draw_ues` with every UE's fixes those of its live Localizer FMU
+    (its Python twin, plant/noise.py)."""
+    cfg = scenario.config
+    drawn = draw_ues(scenario, seeds)
+    drawn.fixes = [localizer_fixes(drawn.t, path, cfg.T_M, cfg.sigma_n,
+                                   localizer_seed(seeds, ue), cfg.dropout)
+                   for ue, path in enumerate(drawn.paths, start=1)]
+    return drawn
+
+
+def run_system(folder, n_steps, T, K=1):
+    """Run the unpacked SSP in ``folder`` of ``K`` UEs for the reference's ``n_steps`` steps of
+    ``T`` s.
 
     Returns (P_r (K,), P_ideal (K,), r_hat (K, 3)) on the reference's step grid.
     """
@@ -75,8 +95,8 @@ def run_system(folder, n_steps, T):
 
     r_hat = np.column_stack([series("controller", f"r_hat[{i}]", CONTROLLER_LAG_STEPS)
                              for i in (1, 2, 3)])
-    return (series("channel", "P_r", OUTPUT_LAG_STEPS),
-            series("channel", "P_ideal", OUTPUT_LAG_STEPS), r_hat)
+    return (series("channel", "P_r", output_lag_steps(K)),
+            series("channel", "P_ideal", output_lag_steps(K)), r_hat)
 
 
 class SSPEngine:
@@ -92,7 +112,7 @@ class SSPEngine:
     """
 
     name = "ssp"
-    tdma = False     # runs one UE only (K = 1)
+    tdma = True      # runs K > 1 UEs (TDMA), K <= 4 (the FMI 2 controller's UEs)
 
     def __init__(self, scenario, modes, lut, localizer="replay"):
         self.scenario, self.modes, self.localizer = scenario, modes, localizer
@@ -111,20 +131,21 @@ class SSPEngine:
         """Yield (r, :class:`Realization`) for every realization, in order."""
         cfg = self.scenario.config
         for r, seeds in enumerate(realization_seeds(cfg)):
-            t, p, fix_t, fix_y = draw(self.scenario, seeds)
-            seed = localizer_seed(seeds)
-            if self.localizer == "live":
-                fix_t, fix_y = localizer_fixes(t, p, cfg.T_M, cfg.sigma_n, seed, cfg.dropout)
+            drawn = (live_draw if self.localizer == "live" else draw_ues)(self.scenario, seeds)
+            seed = localizer_seeds(seeds, cfg.K)
             power, r_hat = {}, {}
             for mode in self.controller_modes:
                 folder = tempfile.mkdtemp(prefix="ris-ssp-run-")
                 try:
-                    write_system(folder, self.scenario, mode, t, p, fix_t, fix_y,
-                                 localizer=self.localizer, seed=seed, lut=self.lut)
-                    power[mode], ideal, r_hat[mode] = run_system(folder, cfg.n_steps, cfg.T)
+                    write_system(folder, self.scenario, mode, drawn, localizer=self.localizer,
+                                 seed=seed, lut=self.lut)
+                    power[mode], ideal, r_hat[mode] = run_system(folder, cfg.n_steps, cfg.T,
+                                                                 cfg.K)
                 finally:
                     shutil.rmtree(folder, ignore_errors=True)
             if "ideal" in self.modes:
-                power["ideal"], r_hat["ideal"] = ideal, p
-            yield r, Realization(t, p, fix_t, fix_y, {m: r_hat[m] for m in self.modes},
+                power["ideal"], r_hat["ideal"] = ideal, drawn.p
+            # as every engine: the receiving UE's path and UE 1's fixes
+            yield r, Realization(drawn.t, drawn.p, *drawn.fixes[0],
+                                 {m: r_hat[m] for m in self.modes},
                                  {m: power[m] for m in self.modes})

@@ -17,22 +17,22 @@ from ris_predictive_control.controller.observer import MODE_NUMBERS
 from ris_predictive_control.cosim.cli import main
 from ris_predictive_control.cosim.engines import batch as batch_engine
 from ris_predictive_control.cosim.engines import reference as reference_engine
-from ris_predictive_control.cosim.engines.ssp import localizer_seed
+from ris_predictive_control.cosim.engines.ssp import live_draw, localizer_seed
 from ris_predictive_control.cosim.estimates import standard_error
 from ris_predictive_control.cosim.losses import realization_losses
 from ris_predictive_control.cosim.realization import draw, draw_ues, realization_seeds
 from ris_predictive_control.cosim.run import simulate
 from ris_predictive_control.cosim.scenarios import available_scenarios, load_scenario
-from ris_predictive_control.cosim.ssp import (CONNECTIONS, check_exportable, parameters,
-                                              system_xml, timing, write_archive)
+from ris_predictive_control.cosim.ssp import (CONNECTIONS, check_exportable, connections,
+                                              parameters, system_xml, timing, write_archive)
 from ris_predictive_control.plant.fmu import PLANT_MODELS, plant_fmu_path
-from ris_predictive_control.plant.noise import localizer_fixes
 
 CONTROLLER_MODES = list(MODE_NUMBERS)
 SCHEMA = Path(fmpy.__file__).parent / "ssp" / "schema" / "SystemStructureDescription.xsd"
 P_TOL = 1e-9        # dB
-# UE1 runs its whole 3 s; the others their first 0.6 s (every step compared; CI time)
-DURATION = {"ue1": None}
+# UE1 runs its whole 3 s; tdma (four UEs) its first 0.15 s; the others their first 0.6 s (every
+# step compared; CI time)
+DURATION = {"ue1": None, "tdma": 0.15}
 
 
 def _fmus_or_skip():
@@ -81,9 +81,9 @@ def test_the_archive_holds_the_system_and_the_four_fmus(tmp_path):
     _fmus_or_skip()
     sc = load_scenario("ue1", duration=0.2, sigma_n=0.3)
     seeds = realization_seeds(sc.config)[0]
-    t, p, fix_t, fix_y = draw(sc, seeds)
-    path = write_archive(tmp_path / "ue1.ssp", sc, "ops", t, p, fix_t, fix_y,
-                         seed=localizer_seed(seeds))
+    drawn = draw_ues(sc, seeds)
+    fix_t, fix_y = drawn.fixes[0]
+    path = write_archive(tmp_path / "ue1.ssp", sc, "ops", drawn, seed=localizer_seed(seeds))
     with zipfile.ZipFile(path) as archive:
         names = set(archive.namelist())
         assert {"SystemStructure.ssd", "resources/trajectory.fmu", "resources/localizer.fmu",
@@ -118,15 +118,6 @@ def test_libcosim_runs_the_ssp_as_the_reference_engine(name, sigma_n):
     assert np.abs(ssp.power_dbm["naive"] - ssp.power_dbm["ideal"]).max() > 1e3 * P_TOL
 
 
-def _twin_draw(scenario, seeds):
-    """The engines' draw with the Localizer FMU's own fixes (plant/noise.py)."""
-    cfg = scenario.config
-    drawn = draw_ues(scenario, seeds)
-    drawn.fixes[0] = localizer_fixes(drawn.t, drawn.p, cfg.T_M, cfg.sigma_n,
-                                     localizer_seed(seeds), cfg.dropout)
-    return drawn
-
-
 def test_the_live_localizer_is_its_python_twin_in_the_loop(monkeypatch):
     """With the live Localizer drawing its own noise and dropouts in libcosim, the loop equals
     the reference engine fed with plant/noise.py's fixes, step for step."""
@@ -135,7 +126,7 @@ def test_the_live_localizer_is_its_python_twin_in_the_loop(monkeypatch):
                        realizations=2, seed=5)
     modes = ["ideal", "naive", "ops", "kf-cv"]
     ssp = simulate(sc, modes, "ssp", localizer="live")
-    monkeypatch.setattr(reference_engine, "draw_ues", _twin_draw)
+    monkeypatch.setattr(reference_engine, "draw_ues", live_draw)
     ref = simulate(sc, modes, "reference")
     for m in modes:
         np.testing.assert_allclose(ssp.power_dbm[m], ref.power_dbm[m], rtol=0, atol=P_TOL)
@@ -152,7 +143,7 @@ def test_the_live_localizers_noise_gives_the_reference_mean_loss(monkeypatch):
     sc = load_scenario("ue1", profile="paper-fit", sigma_n=0.5, realizations=100, seed=2026)
     modes = ["ideal", "naive", "ops", "opa"]
     numpy_noise = simulate(sc, modes, "batch")          # the reference's numbers, faster
-    monkeypatch.setattr(batch_engine, "draw_ues", _twin_draw)
+    monkeypatch.setattr(batch_engine, "draw_ues", live_draw)
     fmu_noise = simulate(sc, modes, "batch")
     for m in modes[1:]:
         a, b = (realization_losses(r.power_dbm, r.windows)[m]["settled"]
@@ -162,12 +153,87 @@ def test_the_live_localizers_noise_gives_the_reference_mean_loss(monkeypatch):
         assert not np.array_equal(a, b)                    # two independent noise sources
 
 
+TDMA_MODES = ["ideal", "naive", "opa", "kf-cv"]
+
+
+def _tdma(**overrides):
+    """The tdma scenario (four UE kinds) on the FMI 2 FMUs' 30 x 30 RIS, briefly."""
+    return load_scenario("tdma", **{**dict(M=30, N=30, duration=0.1, realizations=1, seed=3,
+                                           sigma_n=0.3), **overrides})
+
+
+@pytest.mark.parametrize("K, switch_ahead", [(4, True), (2, False)])
+def test_the_tdma_ssd_is_valid_ssp(K, switch_ahead):
+    cfg = _tdma(K=K, switch_ahead=switch_ahead).config
+    values = parameters(cfg, "opa", "replay", list(range(K)))
+    assert values["announcer"]["lead"] == (cfg.t_d_hat if switch_ahead else 0.0)
+    document = etree.fromstring(system_xml("tdma", values, 0.2).encode())
+    schema = _schema()
+    assert schema.validate(document), schema.error_log
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
+    links = document.findall(".//ssd:Connection", ns)
+    # per UE: p to its localizer and to the scheduler, its fix to the controller; the
+    # receiving UE's p to the channel; the announcer names the controller's UE
+    assert len(links) == len(connections(K)) == 10 * K + 3 + 1 + 903
+    names = [c.get("name") for c in document.findall(".//ssd:Component", ns)]
+    assert names == ([f"trajectory{k}" for k in range(1, K + 1)]
+                     + [f"localizer{k}" for k in range(1, K + 1)]
+                     + ["controller", "scheduler", "announcer", "channel"])
+    sources = {c.get("source") for c in document.findall(".//ssd:Component", ns)}
+    assert sources == {f"resources/{m}.fmu" for m in ("trajectory", "localizer", "controller",
+                                                      "scheduler", "channel")}
+    assert values["localizer2"]["fix_file"] == "fixes2.csv"
+    assert values["controller"]["K"] == values["scheduler"]["K"] == K
+    ends = {(c.get("startElement"), c.get("endElement"), c.get("endConnector")) for c in links}
+    assert ("scheduler", "channel", "p[1]") in ends
+    assert ("trajectory1", "channel", "p[1]") not in ends
+    assert ("announcer", "controller", "ue") in ends
+
+
+@pytest.mark.parametrize("overrides", [dict(K=2, switch_ahead=False, slot=0.007),
+                                       dict(K=3, t_d=0.015, slot=0.005)])
+def test_libcosim_runs_tdma_as_the_reference(overrides):
+    """K UEs in turn (TDMA), noisy fixes replayed: per-step P_r, P_ideal and r_hat, and every
+    window's loss (whole, ue-1 .. ue-K) as the reference's to P_TOL (K = 4 and every mode: the
+    tdma scenario in the test above)."""
+    _libcosim_or_skip()
+    sc = _tdma(**overrides)
+    ref = simulate(sc, TDMA_MODES, "reference")
+    ssp = simulate(_tdma(**overrides), TDMA_MODES, "ssp")
+    for m in TDMA_MODES:
+        np.testing.assert_allclose(ssp.power_dbm[m], ref.power_dbm[m], rtol=0, atol=P_TOL,
+                                   err_msg=m)
+        np.testing.assert_allclose(ssp.r_hat[m], ref.r_hat[m], rtol=0, atol=1e-9, err_msg=m)
+    assert f"ue-{sc.config.K}" in ref.losses_db["opa"]
+    for m, losses in ref.losses_db.items():
+        for window, loss in losses.items():
+            assert ssp.losses_db[m][window] == pytest.approx(loss, abs=P_TOL), (m, window)
+    # the comparison can fail: another UE's position loses far more than the tolerance
+    assert np.abs(ssp.power_dbm["naive"] - ssp.power_dbm["ideal"]).max() > 1e3 * P_TOL
+
+
+def test_tdma_live_localizers_are_their_python_twins_in_the_loop(monkeypatch):
+    """Each UE's live Localizer draws its own seeded noise: the loop equals the reference fed
+    with plant/noise.py's fixes of every UE."""
+    _libcosim_or_skip()
+    sc = _tdma(K=2, dropout=0.2, T_M=0.02)
+    modes = ["ideal", "opa"]
+    ssp = simulate(sc, modes, "ssp", localizer="live")
+    monkeypatch.setattr(reference_engine, "draw_ues", live_draw)
+    ref = simulate(sc, modes, "reference")
+    for m in modes:
+        np.testing.assert_allclose(ssp.power_dbm[m], ref.power_dbm[m], rtol=0, atol=P_TOL)
+    drawn = live_draw(sc, realization_seeds(sc.config)[0])
+    assert not np.array_equal(drawn.fixes[0][1][1:], drawn.fixes[1][1][1:])
+
+
 @pytest.mark.parametrize("override, problem", [
     (dict(t_d=0.001), "t_d >= 2 T"),
     (dict(t_d_hat=0.0), "t_d_hat >= 2 T"),
     (dict(T_M=0.002), "T_M >= 3 T"),
     (dict(M=20), "fixed 30 x 30 RIS"),
     (dict(T=1.5e-10, T_M=0.1, duration=1e-8), "whole number of nanoseconds"),
+    (dict(K=5), "at most 4 UEs"),
 ])
 def test_what_the_timing_cannot_map_is_refused(override, problem):
     cfg = load_scenario("ue1", **override).config
@@ -191,6 +257,9 @@ def test_timing_is_the_documented_mapping():
     tm = timing(cfg)
     assert tm == pytest.approx({"lag": 0.001, "t_d_hat": 0.023, "horizon": cfg.horizon + 0.002,
                                 "t_d": 0.029})
+    # TDMA: the position passes the scheduler, a step later, so the delay line keeps all of t_d
+    tdma = timing(load_scenario("tdma", t_d=0.03, t_d_hat=0.025).config)
+    assert tdma == pytest.approx({**tm, "t_d": 0.03, "scheduler_lag": 0.001})
 
 
 def test_ris_cosim_ssp_writes_an_archive_and_refuses_in_one_line(tmp_path, capsys):
@@ -209,6 +278,26 @@ def test_ris_cosim_ssp_writes_an_archive_and_refuses_in_one_line(tmp_path, capsy
     assert "--localizer applies to the ssp engine only" in capsys.readouterr().err
     assert main(["ssp", "ue1", "--out", str(tmp_path / "x.zip")]) == 2
     assert "must name an .ssp file" in capsys.readouterr().err
+
+
+def test_ris_cosim_ssp_writes_a_tdma_archive(tmp_path, capsys):
+    _fmus_or_skip()
+    out = tmp_path / "x.ssp"
+    assert main(["ssp", "tdma", "--duration", "0.1", "--sigma-n", "0.3", "--out", str(out)]) == 0
+    assert "4 UEs (TDMA" in capsys.readouterr().out
+    with zipfile.ZipFile(out) as archive:
+        names = set(archive.namelist())
+        assert {"SystemStructure.ssd", "resources/trajectory.fmu", "resources/localizer.fmu",
+                "resources/controller.fmu", "resources/scheduler.fmu",
+                "resources/channel.fmu"} == names
+        document = etree.fromstring(archive.read("SystemStructure.ssd"))
+        with archive.open("resources/trajectory.fmu") as inner, zipfile.ZipFile(inner) as fmu:
+            tables = {n for n in fmu.namelist() if n.startswith("resources/trajectory")}
+    assert _schema().validate(document)
+    assert tables - {"resources/trajectory.csv"} == {f"resources/trajectory{k}.csv"
+                                                     for k in (1, 2, 3, 4)}
+    assert main(["ssp", "tdma", "--ues", "5", "--out", str(tmp_path / "y.ssp")]) == 2
+    assert "at most 4 UEs" in capsys.readouterr().err
 
 
 def test_ris_cosim_run_engine_ssp_writes_the_usual_outputs(tmp_path, capsys):

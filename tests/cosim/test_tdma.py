@@ -100,9 +100,18 @@ def test_the_fmi2_fmu_runs_four_ues_and_refuses_more():
         simulate(quick(K=5, **kwargs), ["ideal", "opa"], "fmu", fmi_version=2)
 
 
-def test_the_ssp_engine_refuses_k_ues():
-    with pytest.raises(ValueError, match="runs one UE"):
-        simulate(quick(), ["ideal", "ops"], "ssp")
+def test_the_ssp_engine_runs_four_ues_and_refuses_more():
+    """The SSP of FMI 2 FMUs run by libcosim (tests/cosim/test_ssp.py has more)."""
+    pytest.importorskip("libcosimpy", reason="libcosimpy is not installed: no ssp engine")
+    kwargs = dict(M=30, N=30, duration=0.1, realizations=1, slot=0.007)
+    ref = simulate(quick(**kwargs), ["ideal", "ops", "kf-ca"], "reference")
+    got = simulate(quick(**kwargs), ["ideal", "ops", "kf-ca"], "ssp")
+    for m in ("ops", "kf-ca"):
+        assert set(got.losses_db[m]) == set(ref.losses_db[m]) and "ue-4" in ref.losses_db[m]
+        for w, loss in ref.losses_db[m].items():
+            assert got.losses_db[m][w] == pytest.approx(loss, abs=1e-9), (m, w)
+    with pytest.raises(ValueError, match="at most 4 UEs"):
+        simulate(quick(K=5, **kwargs), ["ideal", "ops"], "ssp")
 
 
 @pytest.mark.parametrize("bad, match", [
