@@ -91,7 +91,9 @@ ours_in_lsan_log() {
             if (decided) next
             if ($0 ~ /libsanitizer|libasan|libc\.so|libc-|\/libc\/|libffi|_ctypes|libpython/) next
             decided = 1
-            if ($0 ~ /RISController|RISChannel|Localizer|UETrajectory|fmu_src\//) { ours++; print }
+            if ($0 ~ /RISController|RISChannel|Localizer|UETrajectory|Scheduler|fmu_src\//) {
+                ours++; print
+            }
             next
         }
         inside && /^$/ { inside = 0 }
@@ -113,7 +115,7 @@ if ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:log_path=$work/lsan" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_other_geometry_and_parameters" \
         "$root/tests/fmu/test_fmu_equivalence.py::test_start_time_and_uneven_steps" \
         "$root/tests/plant/test_channel_fmu.py" "$root/tests/plant/test_localizer_fmu.py" \
-        "$root/tests/plant/test_trajectory_fmu.py"; then
+        "$root/tests/plant/test_trajectory_fmu.py" "$root/tests/plant/test_scheduler_fmu.py"; then
     echo "pytest subset passed (an ASan / UBSan error would have aborted it)"
 else
     fail "pytest subset under the sanitizers"
@@ -145,7 +147,8 @@ rm -rf "$work"/plain/*.valgrind
 PYTHONMALLOC=malloc valgrind --leak-check=full --show-leak-kinds=definite,indirect \
     --num-callers=40 --keep-debuginfo=yes \
     --xml=yes --xml-file="$work/valgrind-python.xml" \
-    "$python" "$here/valgrind_run.py" "$work"/plain/{RISController,UETrajectory,Localizer,RISChannel}_fmi{2,3}.fmu \
+    "$python" "$here/valgrind_run.py" \
+    "$work"/plain/{RISController,UETrajectory,Localizer,RISChannel,Scheduler}_fmi{2,3}.fmu \
     || fail "the fmpy-driven run under valgrind"
 if ! "$python" "$here/valgrind_run.py" --report "$work/valgrind-python.xml"; then
     fail "valgrind errors or leaks from the FMU in the fmpy-driven run"

@@ -5,8 +5,8 @@
 
 The first form drives each FMU: the controller like the fmu engine, cosim/engines/fmu.py (set
 the fix, read r_hat, T_A, V and valid, doStep), with bad inputs among the fixes; a plant FMU
-(UETrajectory, Localizer, RISChannel) with its inputs on a UE path and NaN positions among them;
-each with a wrong doStep and an FMU state round trip. The second reads valgrind's XML report and
+(UETrajectory, Localizer, RISChannel, Scheduler) with its inputs on a UE path and NaN positions
+among them; each with a wrong doStep and an FMU state round trip. The second reads valgrind's XML report and
 exits 1 if an error or a leak comes from an FMU: its first stack frame outside libc, valgrind's
 preload and the host's call-back machinery (libffi, ctypes, libpython and the anonymous callback
 trampolines: the FMI 2 memory callbacks run through them) is in one of the FMUs' libraries.
@@ -19,7 +19,7 @@ import xml.etree.ElementTree as ET
 from collections import Counter
 
 
-OURS = ("RISController", "RISChannel", "Localizer", "UETrajectory")
+OURS = ("RISController", "RISChannel", "Localizer", "UETrajectory", "Scheduler")
 
 
 def _start(path):
@@ -69,7 +69,8 @@ def _finish(fmu, fmi3):
 PLANT_IO = {"UETrajectory": ([], [("p", 3)]),
             "Localizer": ([("p", 3)], [("y", 3), ("y_time", 1)]),
             "RISChannel": ([("V", 900), ("r_hat", 3), ("p", 3)],
-                           [("P_r", 1), ("P_ideal", 1), ("loss", 1)])}
+                           [("P_r", 1), ("P_ideal", 1), ("loss", 1)]),
+            "Scheduler": ([("p1", 3), ("p2", 3), ("p3", 3), ("p4", 3)], [("p", 3)])}
 
 
 def _elements(refs, fmi3, variables):
@@ -101,8 +102,7 @@ def run_plant(path):
             p[k - 30] = math.nan                  # a bad position
         values = []
         for name, length in inputs:
-            values += p if name in ("p", "r_hat") else [4.0 + 0.01 * (c % 50)
-                                                        for c in range(length)]
+            values += p if name != "V" else [4.0 + 0.01 * (c % 50) for c in range(length)]
         if fmi3 and values:
             fmu.setFloat64(in_refs, values)
         elif values:

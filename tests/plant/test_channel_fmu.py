@@ -232,7 +232,7 @@ def python_reference(p, r_hat, V, power, reflection, t_d, M=30, N=30, frequency=
         plant.step(i, i * T)
         P_r[i] = plant.outputs["P"].value
     cfg = SimpleNamespace(M=M, N=N, frequency=frequency, r_tx=k.R_TX, p_tx=p_tx, q=q,
-                          reflection=reflection, power=power)
+                          reflection=reflection, power=power, bits=None)
     P_ideal = Plant(cfg, PhaseLUT.default()).power_dbm(channel.terms(p), p)
     return P_r, P_ideal
 
