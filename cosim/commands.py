@@ -23,7 +23,7 @@ from .realization import draw_ues, realization_seeds
 from .report import RUN_FILES, loss_table, rate_table, write_all
 from .run import ENGINES, check_schemes, simulate
 from .scenarios import DEFAULT_PROFILE, RunConfig, available_scenarios, load_scenario
-from .ssp import check_exportable, timing, write_archive
+from .ssp import check_exportable, output_lag_steps, timing, write_archive
 
 # the options of `ris-cosim run` that set a run parameter: attribute -> (RunConfig field, flag)
 RUN_OPTIONS = {"sigma_n": ("sigma_n", "--sigma-n"), "td": ("t_d", "--td"),
@@ -121,7 +121,7 @@ def ssp(args):
           + (f", {cfg.K} UEs (TDMA, slot {cfg.slot:g} s)" if cfg.K > 1 else ""))
     print(f"timing mapped for a fixed-step master (docs/ssp.md): localizer lag {tm['lag']:g} s, "
           f"controller t_d_hat {tm['t_d_hat']:g} s and horizon {tm['horizon']:g} s, channel "
-          f"t_d {tm['t_d']:g} s; P_r read at t_(k+1) is step k")
+          f"t_d {tm['t_d']:g} s; P_r read at t_(k+{output_lag_steps(cfg.K)}) is step k")
 
 
 def scenarios(_args):

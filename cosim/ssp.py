@@ -4,7 +4,10 @@ The archive holds ``SystemStructure.ssd`` and, under ``resources/``, the four FM
 FMI 2 (what libcosim runs): UETrajectory (the realization's true path in its resources),
 Localizer (the realization's fixes in its resources for ``replay``; its own seeded noise for
 ``live``), the controller RISController and RISChannel (delay line, cell model, received power).
-The parameter values are bound in the ``.ssd``.
+With K > 1 UEs (TDMA, K <= 4) each UE has a trajectory and a localizer (instances of one FMU
+file each, every UE's table in its resources) and two instances of the Scheduler FMU pass the
+receiving UE's position to the channel and name the UE of each setting to the controller
+(docs/ssp.md, "Several UEs: TDMA"). The parameter values are bound in the ``.ssd``.
 
 A fixed-step co-simulation master moves a value along a connection at communication points,
 so a value computed at t_k reaches the next component at t_(k+1) (libcosim resolves the chain

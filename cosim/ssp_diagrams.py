@@ -1,8 +1,9 @@
 """The figures of docs/ssp.md: the SSP system and its timing on a fixed-step master (drawn on
 matplotlib's Figure directly, so no backend is touched).
 
-``python -m ris_predictive_control.cosim.ssp_diagrams docs/figures`` writes ``ssp-system.png``
-and ``ssp-timing.png``; the step offsets drawn come from :mod:`.ssp` (the exporter's mapping).
+``python -m ris_predictive_control.cosim.ssp_diagrams docs/figures`` writes ``ssp-system.png``,
+``ssp-tdma.png`` (the system of K UEs) and ``ssp-timing.png``; the step offsets drawn come from
+:mod:`.ssp` (the exporter's mapping).
 """
 
 import sys
@@ -51,6 +52,50 @@ def system_figure(path):
     fig.savefig(path, dpi=130, bbox_inches="tight")
 
 
+def _box(ax, x, y, title, body, w=1.9, h=0.9):
+    ax.add_patch(Rectangle((x - w / 2, y - h / 2), w, h, fill=True, facecolor="#e8eef7",
+                           edgecolor="#334"))
+    ax.text(x, y + 0.15, title, ha="center", va="center", weight="bold", fontsize=9)
+    ax.text(x, y - 0.2, body, ha="center", va="center", fontsize=7)
+
+
+def _arrow(ax, start, end, label="", offset=(0.0, 0.08)):
+    ax.annotate("", xy=end, xytext=start, arrowprops=dict(arrowstyle="->", color="#334"))
+    if label:
+        ax.text((start[0] + end[0]) / 2 + offset[0], (start[1] + end[1]) / 2 + offset[1], label,
+                ha="center", va="bottom", fontsize=7)
+
+
+def tdma_figure(path, K=3):
+    """The system of K UEs (TDMA): a trajectory and a localizer per UE, the scheduler (the
+    receiving UE's position) and the announcer (the UE each setting is for)."""
+    fig = Figure(figsize=(11, 4.6))
+    ax = fig.subplots()
+    rows = [3.2 - 1.2 * i for i in range(K)]
+    for k, y in enumerate(rows, start=1):
+        _box(ax, 1.2, y, f"trajectory{k}", "UETrajectory")
+        _box(ax, 4.2, y, f"localizer{k}", "Localizer")
+        _arrow(ax, (2.15, y), (3.25, y), "p[3]")
+        _arrow(ax, (5.15, y), (6.6, 1.2 + 0.25 * (2 - k)), f"y[{k},:], y_time[{k}]")
+        _arrow(ax, (1.2, y - 0.45), (4.2, -0.55 + 0.12 * (K - k)), "")
+    _box(ax, 7.5, 1.2, "controller", "RISController\nK, slot, switch_ahead", h=1.1)
+    _box(ax, 4.2, -0.9, "scheduler", "Scheduler, lag T:\nreceiving UE's p")
+    _box(ax, 7.5, -0.9, "announcer", "Scheduler, lag T,\nlead t_d_hat (or 0)")
+    _box(ax, 10.5, 1.2, "channel", "RISChannel\ndelay line t_d", h=1.1)
+    _arrow(ax, (5.15, -0.9), (9.55, 0.8), "p[3]", offset=(1.4, 0.05))
+    _arrow(ax, (7.5, -0.45), (7.5, 0.65), "ue", offset=(0.15, -0.05))
+    _arrow(ax, (8.45, 1.2), (9.55, 1.2), "V[30,30],\nr_hat[3]")
+    _arrow(ax, (11.45, 1.2), (12.1, 1.2))
+    ax.text(12.15, 1.2, "P_r, P_ideal,\nloss", va="center", fontsize=8)
+    ax.text(2.6, -0.75, "p1 .. pK", fontsize=7)
+    ax.set_xlim(0, 13.2)
+    ax.set_ylim(-1.6, 3.8)
+    ax.axis("off")
+    ax.set_title(f"The TDMA loop as an SSP system (K = {K} UEs drawn; K <= 4 on FMI 2)",
+                 fontsize=10)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+
+
 def timing_figure(path, points=7):
     """Which reference step each component's output holds at each communication point."""
     rows = (("trajectory", "p of step k", 0),
@@ -86,5 +131,6 @@ if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
     out.mkdir(parents=True, exist_ok=True)
     system_figure(out / "ssp-system.png")
+    tdma_figure(out / "ssp-tdma.png")
     timing_figure(out / "ssp-timing.png")
-    print(f"wrote {out / 'ssp-system.png'}, {out / 'ssp-timing.png'}")
+    print(f"wrote {out / 'ssp-system.png'}, {out / 'ssp-tdma.png'}, {out / 'ssp-timing.png'}")

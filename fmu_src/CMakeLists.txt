@@ -70,7 +70,7 @@ set(common_sources ${common_dir}/cosimulation.c ${common_dir}/float64.c ${common
     ${common_dir}/datafile.c ${common_dir}/parameters.c ${common_dir}/statebytes.c)
 set(common_headers ${common_dir}/model.h ${common_dir}/cosimulation.h ${common_dir}/float64.h
     ${common_dir}/textfile.h ${common_dir}/datafile.h ${common_dir}/parameters.h
-    ${common_dir}/statebytes.h)
+    ${common_dir}/statebytes.h ${common_dir}/novariables.h)
 set(fmi2_headers ${include_dir}/fmi2Functions.h ${include_dir}/fmi2FunctionTypes.h
     ${include_dir}/fmi2TypesPlatform.h)
 set(fmi3_headers ${include_dir}/fmi3Functions.h ${include_dir}/fmi3FunctionTypes.h

@@ -2,6 +2,7 @@
 
 #include "cosimulation.h"
 #include "float64.h"
+#include "novariables.h"
 #include "parameters.h"
 
 static const ValueReference float64Arrays[] = {
@@ -119,17 +120,7 @@ Status setUInt64(ModelInstance *comp, ValueReference vr, const uint64_t values[]
     return setSeed(comp, values[(*index)++]);
 }
 
-Status getBoolean(ModelInstance *comp, ValueReference vr, bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get Boolean", vr);
-}
-
-Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set Boolean", vr);
-}
+NO_VARIABLES(Boolean, bool, const bool, "Boolean")
 
 Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
                  size_t *index) {

@@ -43,6 +43,6 @@ Status calculateValues(ModelInstance *comp) {
     }
     served = slotUe(s, (uint64_t)d->K, d->slot);
     memcpy(d->p, d->inputs[served - 1], sizeof(d->p));
-    d->ue = d->lead == 0.0 ? served : slotUe(s + d->lead, (uint64_t)d->K, d->slot);
+    d->ue = slotUe(s + d->lead, (uint64_t)d->K, d->slot);     /* s + 0 is s */
     return OK;
 }

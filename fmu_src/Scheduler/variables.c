@@ -2,6 +2,7 @@
 
 #include "cosimulation.h"
 #include "float64.h"
+#include "novariables.h"
 #include "parameters.h"
 
 static const ValueReference float64Arrays[] = {
@@ -81,38 +82,6 @@ Status setInt64(ModelInstance *comp, ValueReference vr, const int64_t values[], 
 }
 
 /* no UInt64, Boolean or String variables */
-Status getUInt64(ModelInstance *comp, ValueReference vr, uint64_t values[], size_t nValues,
-                 size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get UInt64", vr);
-}
-
-Status setUInt64(ModelInstance *comp, ValueReference vr, const uint64_t values[], size_t nValues,
-                 size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set UInt64", vr);
-}
-
-Status getBoolean(ModelInstance *comp, ValueReference vr, bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get Boolean", vr);
-}
-
-Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set Boolean", vr);
-}
-
-Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
-                 size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get String", vr);
-}
-
-Status setString(ModelInstance *comp, ValueReference vr, const char *const values[],
-                 size_t nValues, size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set String", vr);
-}
+NO_VARIABLES(UInt64, uint64_t, const uint64_t, "UInt64")
+NO_VARIABLES(Boolean, bool, const bool, "Boolean")
+NO_VARIABLES(String, const char *, const char *const, "String")

@@ -2,6 +2,7 @@
 
 #include "cosimulation.h"
 #include "float64.h"
+#include "novariables.h"
 #include "parameters.h"
 
 static const ValueReference float64Arrays[] = {vr_lead, vr_p};
@@ -34,41 +35,9 @@ void float64WasSet(ModelInstance *comp, const Float64Variable *var) {
 }
 
 /* no Int64, UInt64 or Boolean variables */
-Status getInt64(ModelInstance *comp, ValueReference vr, int64_t values[], size_t nValues,
-                size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get Integer / Int64", vr);
-}
-
-Status setInt64(ModelInstance *comp, ValueReference vr, const int64_t values[], size_t nValues,
-                size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set Integer / Int64", vr);
-}
-
-Status getUInt64(ModelInstance *comp, ValueReference vr, uint64_t values[], size_t nValues,
-                 size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get UInt64", vr);
-}
-
-Status setUInt64(ModelInstance *comp, ValueReference vr, const uint64_t values[], size_t nValues,
-                 size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set UInt64", vr);
-}
-
-Status getBoolean(ModelInstance *comp, ValueReference vr, bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Get Boolean", vr);
-}
-
-Status setBoolean(ModelInstance *comp, ValueReference vr, const bool values[], size_t nValues,
-                  size_t *index) {
-    (void)values, (void)nValues, (void)index;
-    return unknownReference(comp, "Set Boolean", vr);
-}
+NO_VARIABLES(Int64, int64_t, const int64_t, "Integer / Int64")
+NO_VARIABLES(UInt64, uint64_t, const uint64_t, "UInt64")
+NO_VARIABLES(Boolean, bool, const bool, "Boolean")
 
 Status getString(ModelInstance *comp, ValueReference vr, const char *values[], size_t nValues,
                  size_t *index) {
