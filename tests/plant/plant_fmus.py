@@ -109,6 +109,18 @@ class PlantInstance:
         self.fmu.freeInstance()
 
 
+class ModelInstance(PlantInstance):
+    """A PlantInstance of the class's ``MODEL``, initialized at ``start_time`` with ``params``
+    unless ``initialize`` is false."""
+
+    MODEL = None
+
+    def __init__(self, unzipped, version, name=None, start_time=0.0, initialize=True, **params):
+        super().__init__(unzipped, version, self.MODEL, name or self.MODEL.lower())
+        if initialize:
+            self.initialize(start_time, **params)
+
+
 def instances(cls, unzipped):
     """A fixture's body: yields make(version, **kwargs) -> a new cls instance, all freed after
     the test."""

@@ -11,8 +11,8 @@ from fmpy.fmi1 import FMICallException
 from ris_predictive_control.physics.slots import slot_ue
 from ris_predictive_control.plant.tdma import Scheduler as SchedulerBlock
 
-from plant_fmus import REPO, VERSIONS, PlantInstance, T, assert_conformant, c_defines, \
-    extractor, instances
+from plant_fmus import (REPO, VERSIONS, ModelInstance, T, assert_conformant, c_defines,
+                        extractor, instances)
 
 MAX_UES = 4
 
@@ -23,14 +23,10 @@ def unzipped(tmp_path_factory):
     return extractor(tmp_path_factory, "Scheduler", "sched")
 
 
-class Scheduler(PlantInstance):
+class Scheduler(ModelInstance):
     """One Scheduler instance driven through fmpy; log messages in ``messages``."""
 
-    def __init__(self, unzipped, version, name="scheduler", start_time=0.0, initialize=True,
-                 **params):
-        super().__init__(unzipped, version, "Scheduler", name)
-        if initialize:
-            self.initialize(start_time, **params)
+    MODEL = "Scheduler"
 
     def refs(self, name):
         if self.fmi3:
