@@ -19,7 +19,7 @@ from ris_predictive_control.plant.delay import delay_steps, delayed_index
 
 
 def scenario_like(K, T=1e-3, T_M=0.1, t_d=0.02, windows=None):
-    config = SimpleNamespace(n_steps=K, T=T, T_M=T_M, t_d=t_d)
+    config = SimpleNamespace(n_steps=K, T=T, T_M=T_M, t_d=t_d, K=1)     # K=1: one UE
     return SimpleNamespace(config=config, windows=windows or {})
 
 
