@@ -90,10 +90,11 @@ def run(args):
         print(f"note: the FMU has no mode {', '.join(python)}; ran in the Python controller")
     print("loss vs ideal (dB):")
     print(loss_table(result))
-    if rate_table(result):
+    rates = rate_table(result)
+    if rates:
         print(f"spectral efficiency log2(1 + P / N), N = {NOISE_DBM:.2f} dBm (bit/s/Hz; whole: "
               "the sum rate):")
-        print(rate_table(result))
+        print(rates)
     print(f"wrote {out / 'summary.json'}, {out / 'timeseries.csv'}, {out / 'power.png'}, "
           f"{out / 'trajectory.png'}")
 

@@ -70,13 +70,18 @@ def write_timeseries(result, out_dir):
     atomic_write(Path(out_dir) / "timeseries.csv", write)
 
 
+def _table(values, windows):
+    """Plain-text table: one row per scheme of ``values`` ({scheme: {window: number}}), one
+    column per window."""
+    lines = [f"{'scheme':<8}" + "".join(f"{w:>12}" for w in windows)]
+    for m, row in values.items():
+        lines.append(f"{m:<8}" + "".join(f"{row[w]:>12.4g}" for w in windows))
+    return "\n".join(lines)
+
+
 def loss_table(result):
     """Plain-text loss table (dB) for the terminal."""
-    windows = list(result.windows)
-    lines = [f"{'scheme':<8}" + "".join(f"{w:>12}" for w in windows)]
-    for m, losses in result.losses_db.items():
-        lines.append(f"{m:<8}" + "".join(f"{losses[w]:>12.4g}" for w in windows))
-    return "\n".join(lines)
+    return _table(result.losses_db, list(result.windows))
 
 
 def rate_table(result):
@@ -85,11 +90,7 @@ def rate_table(result):
     rates = result.extra.get("rates")
     if not rates:
         return ""
-    windows = [w for w in result.windows if w == "whole" or w.startswith("ue-")]
-    lines = [f"{'scheme':<8}" + "".join(f"{w:>12}" for w in windows)]
-    for m, values in rates.items():
-        lines.append(f"{m:<8}" + "".join(f"{values[w]:>12.4g}" for w in windows))
-    return "\n".join(lines)
+    return _table(rates, [w for w in result.windows if w == "whole" or w.startswith("ue-")])
 
 
 def write_all(result, out_dir):

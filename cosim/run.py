@@ -219,9 +219,6 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
         raise ValueError(f"engine {engine!r} does not take the option(s) {', '.join(unknown)}; "
                          f"it takes {', '.join(accepted) or 'none'}")
     cfg = scenario.config
-    if cfg.K > 1 and not engine_class.tdma:
-        raise ValueError(f"engine {engine!r} runs one UE; K = {cfg.K} UEs (TDMA) run on the "
-                         f"engines {', '.join(e for e, c in ENGINES.items() if c.tdma)}")
     check_memory(cfg, len(modes))
     warn_if_never_acting(cfg)
     runner = engine_class(scenario, modes, run_lut(cfg, lut, engine_class), **options)

@@ -336,13 +336,8 @@ class Scenario:
         """(t (K,), [p (K, 3)] per UE): control instants (s) and each UE's true path (m), drawn
         in UE order (``rng`` drives the random trajectories); ``T`` overrides the step."""
         scenario = self if T is None else with_overrides(self, T=T)
-        paths = []
-        for ue in range(1, scenario.config.K + 1):
-            motion = scenario.motion(rng, ue)
-            if motion[0] == "acceleration":
-                paths.append(integrate_motion(motion[1], motion[2], scenario.config.T)[0])
-            else:
-                paths.append(motion[1])
+        paths = [motion_path(scenario.motion(rng, ue), scenario.config.T)
+                 for ue in range(1, scenario.config.K + 1)]
         return scenario.step_times(), paths
 
     def true_positions(self, T=None, rng=None):
@@ -353,6 +348,14 @@ class Scenario:
         """
         t, paths = self.ue_paths(T, rng)
         return t, receiving_path(self.config, t, paths)
+
+
+def motion_path(motion, T):
+    """The path (K, 3) m of a drive from :meth:`Scenario.motion`: its positions, or the motion
+    model integrated from its acceleration at step ``T``."""
+    if motion[0] == "acceleration":
+        return integrate_motion(motion[1], motion[2], T)[0]
+    return motion[1]
 
 
 def receiving_ues(config, t):

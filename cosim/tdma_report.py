@@ -31,11 +31,16 @@ def pairs(records, K):
             if True in pair and False in pair]
 
 
+def _per_realization(record, mode, window="whole"):
+    """A record's per-realisation losses of one mode (None if absent)."""
+    return record.get("per_realization", {}).get(mode, {}).get(window)
+
+
 def switch_gain(ahead, now, mode, window="whole"):
     """The :class:`Estimate` of loss(naive switch) - loss(ahead) of one mode at one point,
     paired over the realisations the two runs share."""
-    per_now = now.get("per_realization", {}).get(mode, {}).get(window)
-    per_ahead = ahead.get("per_realization", {}).get(mode, {}).get(window)
+    per_now = _per_realization(now, mode, window)
+    per_ahead = _per_realization(ahead, mode, window)
     if per_now is None or per_ahead is None:
         return None
     return sample_estimate([a - b for a, b in zip(per_now, per_ahead)
@@ -64,9 +69,8 @@ def _ms(slot):
 def same_losses(ahead, now, modes):
     """True when both runs gave every mode the same loss in every realisation (the naive switch
     served the right UE throughout)."""
-    return all(switch_gain(ahead, now, m) is not None
-               and switch_gain(ahead, now, m).value == 0.0
-               and not (switch_gain(ahead, now, m).se or 0.0) for m in modes)
+    return all(_per_realization(ahead, m) is not None
+               and _per_realization(ahead, m) == _per_realization(now, m) for m in modes)
 
 
 def win_sentence(records, K, modes):
@@ -84,8 +88,9 @@ def win_sentence(records, K, modes):
         return ", ".join(_ms(s) for s in slots) + " ms"
     parts = []
     if wins:
+        where = "every slot length of the study" if len(wins) == len(points) else ms(wins)
         parts.append(f"preparing the setting ahead has the lower system loss for every mode at "
-                     f"{'every slot length of the study' if len(wins) == len(points) else ms(wins)}")
+                     f"{where}")
     if same:
         parts.append(f"the two are identical at {ms(same)}, where t_d is a whole number of "
                      f"schedule cycles (K x slot) and the naive switch serves the receiving UE")

@@ -214,7 +214,6 @@ class BatchEngine:
     """
 
     name = "batch"
-    tdma = True      # runs K > 1 UEs (TDMA)
     quantises_ideal = True      # its Plant applies ideal reflection's quantised phases (bits)
 
     def __init__(self, scenario, modes, lut, workers=2):

@@ -19,9 +19,10 @@ from ...plant.backscatter import Backscatter, Channel
 from ...plant.blocks import Block, System
 from ...plant.delay import DelayLine, delay_steps
 from ...plant.localizer import Localizer
-from ...plant.motion import AccelerationSource, PositionSource, UEMotion, integrate_motion
+from ...plant.motion import AccelerationSource, PositionSource, UEMotion
 from ...plant.tdma import FixBus, Scheduler
 from ..realization import Realization, check_path, localizer_seed_of, realization_seeds
+from ..scenarios import motion_path
 
 
 class ReferenceController(Block):
@@ -110,7 +111,7 @@ def build_loop(scenario, modes, controller=None, lut=None, realization=0):
     geometry = RISGeometry(cfg.M, cfg.N, cfg.frequency)
     controller = controller or python_controller(cfg, lut)
     blocks, links = ue_blocks(scenario, realization)
-    receiving, fixes = ("ue.p", "localizer") if cfg.K == 1 else ("scheduler.p", "fixes")
+    receiving, fixes, _ = plant_signals(cfg)
     channel = Channel(geometry, cfg.r_tx, cfg.p_tx, cfg.q)
     settings = {"r_hat": ("m", (3,)), "V": ("V", (geometry.size,))}
     for m in modes:
@@ -142,9 +143,8 @@ def ue_blocks(scenario, realization=0):
     for ue in range(1, cfg.K + 1):
         suffix = "" if cfg.K == 1 else str(ue)
         motion = scenario.motion(trajectory_rng, ue)
-        path = integrate_motion(motion[1], motion[2], cfg.T)[0] \
-            if motion[0] == "acceleration" else motion[1]
-        check_path(scenario, scenario.step_times(), path)  # before any block computes with it
+        # the path is checked before any block computes with it
+        check_path(scenario, scenario.step_times(), motion_path(motion, cfg.T))
         if motion[0] == "acceleration":
             blocks += [AccelerationSource(motion[2], name=f"accel{suffix}"),
                        UEMotion(motion[1], cfg.T, name=f"ue{suffix}")]
@@ -163,11 +163,19 @@ def ue_blocks(scenario, realization=0):
     return blocks, links
 
 
+def plant_signals(cfg):
+    """Where :func:`ue_blocks`' plant gives (the receiving UE's position, the block whose fixes
+    feed the controllers, the block whose fixes are recorded: UE 1's localizer)."""
+    if cfg.K == 1:
+        return "ue.p", "localizer", "localizer"
+    return "scheduler.p", "fixes", "localizer1"
+
+
 def run_loop(system, scenario, modes):
     """Step ``system`` (from :func:`build_loop`) over the run; the recorded true path, fixes,
     predictions and powers as a :class:`~ris_predictive_control.cosim.realization.Realization`."""
     cfg = scenario.config
-    receiving, fixes = ("ue.p", "localizer") if cfg.K == 1 else ("scheduler.p", "localizer1")
+    receiving, _, fixes = plant_signals(cfg)
     record = ([receiving, f"{fixes}.y", f"{fixes}.y_time"]
               + [f"{m}_backscatter.P" for m in modes] + [f"{m}_controller.r_hat" for m in modes])
     out = system.run(cfg.n_steps, cfg.T, record)
@@ -183,7 +191,6 @@ class BlocksEngine:
     :func:`~ris_predictive_control.cosim.run.simulate`."""
 
     name = "blocks"
-    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut):
         self.scenario, self.modes, self.lut = scenario, modes, lut

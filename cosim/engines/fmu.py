@@ -213,11 +213,10 @@ class ControllerFMU:
         """FMI 3: the RIS size M, N and the number of UEs K are structural parameters, set in
         Configuration Mode."""
         self.fmu.enterConfigurationMode()
-        for name, default in (("M", 30), ("N", 30), ("K", 1)):
-            if name in p or name != "K":
-                var = self._vars[name]
-                getattr(self.fmu, f"set{var.type}")([var.valueReference],
-                                                    [int(p.get(name, default))])
+        sizes = {"M": p.get("M", 30), "N": p.get("N", 30), **({"K": p["K"]} if "K" in p else {})}
+        for name, value in sizes.items():
+            var = self._vars[name]
+            getattr(self.fmu, f"set{var.type}")([var.valueReference], [int(value)])
         self.fmu.exitConfigurationMode()
 
     def _set_real(self, name, values):
@@ -353,7 +352,6 @@ class FMUEngine:
     """
 
     name = "fmu"
-    tdma = True      # runs K > 1 UEs (TDMA)
 
     def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None):
         self.scenario, self.modes, self.lut = scenario, modes, lut

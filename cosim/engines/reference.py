@@ -89,7 +89,6 @@ class ReferenceEngine:
     :func:`~ris_predictive_control.cosim.run.simulate`."""
 
     name = "reference"
-    tdma = True      # runs K > 1 UEs (TDMA)
     quantises_ideal = True      # its Plant applies ideal reflection's quantised phases (bits)
 
     def __init__(self, scenario, modes, lut):

@@ -4,11 +4,12 @@ run by libcosim (the Open Simulation Platform's co-simulation library, an existi
 Per realization and controller mode, the system (UETrajectory -> Localizer -> RISController ->
 RISChannel; with K > 1 UEs (TDMA, K <= 4) a UETrajectory and a Localizer per UE and a Scheduler
 that passes the receiving UE's position on to the channel) is written unpacked into a scratch
-folder and run with libcosim's fixed-step algorithm at the control period T; the channel's ``P_r`` and ``P_ideal`` and the controller's
-``r_hat`` are read after every step and mapped back to the reference's steps
-(docs/ssp.md, "Timing"). The localizer replays the run's own fixes (``replay``, the default:
-the same numbers as every other engine) or draws its own seeded noise (``live``: the Localizer
-FMU's generator, statistically equal). libcosimpy is imported only when this engine runs.
+folder and run with libcosim's fixed-step algorithm at the control period T; the channel's
+``P_r`` and ``P_ideal`` and the controller's ``r_hat`` are read after every step and mapped
+back to the reference's steps (docs/ssp.md, "Timing"). The localizer replays the run's own
+fixes (``replay``, the default: the same numbers as every other engine) or draws its own seeded
+noise (``live``: the Localizer FMU's generator, statistically equal). libcosimpy is imported
+only when this engine runs.
 """
 
 import shutil
@@ -112,7 +113,6 @@ class SSPEngine:
     """
 
     name = "ssp"
-    tdma = True      # runs K > 1 UEs (TDMA), K <= 4 (the FMI 2 controller's UEs)
 
     def __init__(self, scenario, modes, lut, localizer="replay"):
         self.scenario, self.modes, self.localizer = scenario, modes, localizer

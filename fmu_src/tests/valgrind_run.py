@@ -6,11 +6,11 @@
 The first form drives each FMU: the controller like the fmu engine, cosim/engines/fmu.py (set
 the fix, read r_hat, T_A, V and valid, doStep), with bad inputs among the fixes; a plant FMU
 (UETrajectory, Localizer, RISChannel, Scheduler) with its inputs on a UE path and NaN positions
-among them; each with a wrong doStep and an FMU state round trip. The second reads valgrind's XML report and
-exits 1 if an error or a leak comes from an FMU: its first stack frame outside libc, valgrind's
-preload and the host's call-back machinery (libffi, ctypes, libpython and the anonymous callback
-trampolines: the FMI 2 memory callbacks run through them) is in one of the FMUs' libraries.
-Records of the Python host itself are counted and ignored.
+among them; each with a wrong doStep and an FMU state round trip. The second reads valgrind's
+XML report and exits 1 if an error or a leak comes from an FMU: its first stack frame outside
+libc, valgrind's preload and the host's call-back machinery (libffi, ctypes, libpython and the
+anonymous callback trampolines: the FMI 2 memory callbacks run through them) is in one of the
+FMUs' libraries. Records of the Python host itself are counted and ignored.
 """
 
 import math

@@ -1,8 +1,8 @@
 """The Scheduler FMUs (FMI 2 and 3): the served UE and its position equal plant/tdma.py's
 Scheduler block step by step (slot boundaries that land a rounding error below a step time
-included), the lag picks the UE of the inputs' time, a lead names a later UE, bad parameters are refused, FMU states, and
-fmpy's and fmutool's checks. Skipped when the plant FMUs are not built (failed with
-RIS_REQUIRE_FMUS=1)."""
+included), the lag picks the UE of the inputs' time, a lead names a later UE, bad parameters
+are refused, FMU states, and fmpy's and fmutool's checks. Skipped when the plant FMUs are not
+built (failed with RIS_REQUIRE_FMUS=1)."""
 
 import numpy as np
 import pytest
