@@ -141,7 +141,7 @@ def _check_grid(path, lines, phases):
 @functools.lru_cache(maxsize=1)
 def _shipped_voltages():
     """The shipped table's voltages, read once per process (read-only)."""
-    v = PhaseLUT.default().voltages.copy()
+    v = PhaseLUT.load(DEFAULT_LUT_FILE).voltages.copy()
     v.flags.writeable = False
     return v
 
@@ -279,8 +279,9 @@ class PhaseLUT:
 
     @classmethod
     def default(cls):
-        """The shipped table (``controller/data/lut_default.csv``, from the cell model)."""
-        return cls.load(DEFAULT_LUT_FILE)
+        """The shipped table (``controller/data/lut_default.csv``, from the cell model; the file
+        is read once per process)."""
+        return cls(_shipped_voltages().copy())
 
     def is_shipped(self):
         """True when this table holds the shipped table's voltages (what the FMUs carry in

@@ -27,7 +27,8 @@ b. the peer baseline: the Python reference controller packaged with pythonfmu (b
    size), from C (``fmi2_bench``, which hosts its CPython) and stepped by the same fmpy loop as
    ours, and the ratios;
 c. ``ris-cosim run ue1`` (FMU engine, four modes, 1.5 s simulated, ``paper-fit``) wall time in
-   the master;
+   the master; and what the whole command needs before any simulation: the imports of its
+   figures (``import numpy, fmpy, matplotlib.figure``) and drawing its two figures;
 d. the noise study's wall time and peak RSS;
 e. the RISChannel plant FMU's step at 30 x 30 from C (``channel_bench``: set V, r_hat, p; read
    P_r, P_ideal, loss; doStep), ideal and varactor reflection;
@@ -53,6 +54,7 @@ from ..controller.fmu import fmu_path
 from ..controller.observer import MODE_NUMBERS
 from ..plant.fmu import plant_fmu_path
 from .engines.fmu import ControllerFMU
+from .plots import plot_power, plot_trajectory
 from .run import simulate
 from .scenarios import load_scenario
 from .ssp import REFLECTION_NUMBERS
@@ -66,6 +68,7 @@ PEER_SOURCE = Path(__file__).parent / "peer" / "ris_controller_py.py"
 PEER_SIZE_LINE = "SIZE = 30"   # in PEER_SOURCE; replaced to build the peer for each size
 NOISE_SIGMAS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100)
 IMPORTS = "import numpy, fmpy, matplotlib"      # the yardstick of `ris-cosim run ue1`
+FIGURE_IMPORTS = "import numpy, fmpy, matplotlib.figure"    # what any figure of a run needs
 # `ris-cosim --help` as the console script runs it (the module imported, not run as __main__)
 CLI_ENTRY = "import sys; from ris_predictive_control.cosim.cli import main; sys.exit(main())"
 
@@ -363,15 +366,17 @@ def _plain_step_us(unzipdir, M, N, steps, repeat):
 def _startup_times(repeat):
     """Wall times of whole commands in fresh interpreters (s, median of ``repeat``; the four
     interleaved, so that a drift of the machine's load hits all of them alike): ``ris-cosim
-    run ue1`` as typed (into a new folder) and its yardstick (IMPORTS), ``ris-cosim --help``
-    and ``python -c pass``."""
-    times = {"run_ue1_s": [], "imports_s": [], "help_s": [], "pass_s": []}
+    run ue1`` as typed (into a new folder), its yardstick (IMPORTS) and the imports its figures
+    need (FIGURE_IMPORTS), ``ris-cosim --help`` and ``python -c pass``."""
+    times = {"run_ue1_s": [], "imports_s": [], "figure_imports_s": [], "help_s": [],
+             "pass_s": []}
     for _ in range(repeat):
         out = tempfile.mkdtemp(prefix="ris-bench-run-")
         try:
             commands = {"run_ue1_s": ["-c", CLI_ENTRY, "run", "ue1", "--out",
                                       os.path.join(out, "out")],
-                        "imports_s": ["-c", IMPORTS], "help_s": ["-c", CLI_ENTRY, "--help"],
+                        "imports_s": ["-c", IMPORTS], "figure_imports_s": ["-c", FIGURE_IMPORTS],
+                        "help_s": ["-c", CLI_ENTRY, "--help"],
                         "pass_s": ["-c", "pass"]}
             for key, args in commands.items():
                 start = time.perf_counter()
@@ -380,6 +385,16 @@ def _startup_times(repeat):
         finally:
             shutil.rmtree(out, ignore_errors=True)
     return {key: statistics.median(values) for key, values in times.items()}
+
+
+def _plot_seconds(result, repeat):
+    """Time to draw and write a run's two figures (``ris-cosim run``'s), s (median)."""
+    out = tempfile.mkdtemp(prefix="ris-bench-plots-")
+    try:
+        return _median_time(lambda: (plot_power(result, out), plot_trajectory(result, out)),
+                            repeat)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
 
 
 def _noise_code(realizations, engine, sigmas=NOISE_SIGMAS, first_seed=0):
@@ -551,6 +566,8 @@ def run_benchmarks(repeat=5, quick=False, report=False):
     ue1 = load_scenario("ue1", profile="paper-fit")
     results["ue1_fmu_run_s"] = _median_time(lambda: simulate(ue1, engine="fmu"),
                                             1 if quick else repeat)
+    results["ue1_plots_s"] = _plot_seconds(simulate(load_scenario("ue1"), engine="fmu"),
+                                           1 if quick else repeat)
     results["startup"] = _startup_times(1 if quick else repeat)
     results["noise_study"] = _noise_study(quick, repeat)
     results["channel_step"], why = _channel_step_us(200 if quick else 2000, repeat)
@@ -644,6 +661,11 @@ def table(results):
                  f"(default profile, start-up, plots): {st['run_ue1_s']:.2f} s; "
                  f"`{IMPORTS}` {st['imports_s']:.2f} s; --help {st['help_s']:.2f} s; "
                  f"python -c pass {st['pass_s']:.2f} s")
+    floor = st["figure_imports_s"] + results["ue1_plots_s"]
+    lines.append(f"  what the whole command cannot do without: `{FIGURE_IMPORTS}` "
+                 f"{st['figure_imports_s']:.2f} s and drawing its two figures "
+                 f"{results['ue1_plots_s']:.2f} s, {floor:.2f} s in all "
+                 f"({floor / st['imports_s']:.2f}x the yardstick) before any simulation")
     n = results["noise_study"]
     lines.append(f"noise study (13 sigma_n x {n['realizations']} x 1.5 s, batch engine): "
                  f"{n['wall_s']:.1f} s, peak RSS {n['peak_rss_mib']:.0f} MiB; reference engine "

@@ -13,6 +13,7 @@ Ctrl-C and SIGTERM stop a command cleanly (its temporary files and folders are r
 """
 
 import argparse
+import gc
 import importlib
 import os
 import signal
@@ -207,6 +208,8 @@ def main(argv=None):
             args = parser().parse_args(argv)
             module = ".study_commands" if args.command in STUDY_COMMANDS else ".commands"
             commands = importlib.import_module(module, __package__)
+            if argv is None:    # the console command: what it imported lives as long as it
+                gc.freeze()     # does, so the collector need not walk it (~0.1 s of a run)
             getattr(commands, args.command.replace("-", "_"))(args)
     except (UsageError, ValueError, FileNotFoundError) as exc:
         print(f"ris-cosim: error: {exc}", file=sys.stderr)

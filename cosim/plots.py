@@ -36,8 +36,17 @@ def plot_power(result, out_dir):
                   f"{cfg.t_d * 1e3:g} ms, sigma_n = {cfg.sigma_n:g} m, {cfg.power} power, "
                   f"{cfg.reflection} reflection\nrealisation 1 of {cfg.realizations} shown "
                   "(losses in the legend: the mean over all)", fontsize=9)
-    fig.tight_layout()
+    _run_margins(fig, top=0.55)
     save_figure(fig, Path(out_dir) / "power.png", RUN_DPI)
+
+
+def _run_margins(fig, top):
+    """Fixed margins (inches; ``top`` for the title) for a run's figures, wide enough for their
+    labels: tight_layout would measure every label, about a third of a figure's drawing time,
+    and these two figures are the main job's."""
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(left=0.9 / width, right=1 - 0.15 / width, bottom=0.6 / height,
+                        top=1 - top / height, hspace=0.35 / height * len(fig.axes))
 
 
 def _draw_power(top, bottom, result, row, band=False):
@@ -73,7 +82,7 @@ def plot_trajectory(result, out_dir):
     _draw_prediction(axes, result, axes_shown)
     axes[0].set_title(f"{result.scenario.name}: true path, fixes and r_hat (predicted for "
                       "t + t_d_hat); realisation 1")
-    fig.tight_layout()
+    _run_margins(fig, top=0.4)
     save_figure(fig, Path(out_dir) / "trajectory.png", RUN_DPI)
 
 

@@ -5,8 +5,9 @@ realization (:mod:`~ris_predictive_control.cosim.engines`):
 
 * ``reference`` - numpy, vectorised over each run;
 * ``batch`` - the same, organised for throughput (a C kernel, threads over realizations);
-* ``fmu`` - the controller FMU (one instance per mode) in the block loop, via fmpy;
-* ``blocks`` - the same block loop with the Python controller.
+* ``fmu`` - the controller FMU (one instance per mode) stepped by an fmpy master, the plant in
+  C around it (or in the block loop);
+* ``blocks`` - the block loop with the Python controller.
 
 Everything else is done here once: the schemes, the realizations, the loss windows and the
 losses, the :class:`Result`. This module is the one place that maps an engine name to an engine.
@@ -203,8 +204,9 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
         Called as ``progress(done, total)`` as realizations complete.
     **options
         Engine options: ``workers`` (batch: threads, default 2); ``fmi_version`` (fmu: 2 or 3,
-        default 2) and ``fmu`` (fmu: an FMU file instead of the installed one); ``localizer``
-        (ssp: 'replay', the default, or 'live').
+        default 2), ``fmu`` (fmu: an FMU file instead of the installed one) and ``plant`` (fmu:
+        'kernel', the default, or 'blocks'); ``localizer`` (ssp: 'replay', the default, or
+        'live').
 
     Returns
     -------

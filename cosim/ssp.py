@@ -36,7 +36,7 @@ from ..controller.kalman import KALMAN_MODES, current_options
 from ..controller.observer import MODE_NUMBERS
 from ..plant.fmu import plant_fmu_path
 from ..plant.tables import write_table
-from .engines.fmu import check_fmu_ladders, kalman_parameters
+from .engines.kalman_parameters import check_fmu_ladders, kalman_parameters
 
 LOCALIZER_LAG_STEPS = 1     # trajectory -> localizer
 CONTROLLER_LAG_STEPS = 2    # trajectory -> localizer -> controller

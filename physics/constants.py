@@ -7,14 +7,15 @@ FMU keeps its own copy in ``fmu_src/RISController/constants.h`` (and ``phase.h``
 """
 
 import numpy as np
-from scipy import constants as _si
 
 PI = np.pi
 TWO_PI = 2.0 * np.pi
 
-C0 = float(_si.c)                    # speed of light in vacuum, 299792458 m/s
-EPS0 = float(_si.epsilon_0)          # vacuum permittivity, F/m
-MU0 = float(_si.mu_0)                # vacuum permeability, H/m
+# CODATA 2022 (scipy.constants' values; written out, so that importing the model does not cost
+# scipy's import, and the C copy cannot drift from an older scipy's)
+C0 = 299792458.0                     # speed of light in vacuum, m/s (exact)
+EPS0 = 8.8541878188e-12              # vacuum permittivity, F/m
+MU0 = 1.25663706127e-06              # vacuum permeability, H/m
 ETA0 = float(np.sqrt(MU0 / EPS0))    # free-space impedance, Ohm
 
 # System (paper Table II; docs/physics.md section 1)

@@ -13,8 +13,9 @@ Reflection models: ``ideal`` (|Gamma| = 1 at the exact desired phase of the posi
 was computed for) and ``varactor`` (Gamma(V) of the cell model for the applied voltages).
 """
 
+import math
+
 import numpy as np
-from scipy.special import beta
 
 from ..physics import constants as k
 from ..physics.cell import CellParameters, reflection_coefficient
@@ -28,6 +29,27 @@ REFLECTION_MODELS = ("ideal", "varactor")
 
 def _sin_from_cos(c):
     return np.sqrt(np.maximum(0.0, 1.0 - c * c))
+
+
+def cosine_power_integral(q):
+    """int_0^{pi/2} cos^q x dx = 0.5 B((q + 1) / 2, 1 / 2), the BS pattern's normalisation, as
+    the C twin (fmu_src/RISChannel/cell.c) computes it: with a = (q + 1) / 2,
+    sqrt(pi) Gamma(a) / (2 Gamma(a + 1/2)), the log of the ratio from Stirling's series for
+    a >= 20, where its large parts cancel analytically (math, not scipy.special: that import
+    would cost every run 0.1 s)."""
+    a = (q + 1.0) / 2.0
+    if a < 20.0:
+        ratio = math.gamma(a) / math.gamma(a + 0.5)
+    else:
+        b = a + 0.5
+        series = sum(c * (a ** -(2 * j + 1) - b ** -(2 * j + 1))
+                     for j, c in reversed(list(enumerate(_STIRLING))))
+        ratio = math.exp((0.5 - a * math.log1p(0.5 / a)) - 0.5 * math.log(a) + series)
+    return 0.5 * math.sqrt(math.pi) * ratio
+
+
+# the coefficients of Stirling's series of ln Gamma, B_2k / (2k (2k - 1)), k = 1..7
+_STIRLING = (1 / 12, -1 / 360, 1 / 1260, -1 / 1680, 1 / 1188, -691 / 360360, 1 / 156)
 
 
 class Channel:
@@ -53,7 +75,7 @@ class Channel:
         self.tx_distances = distances(cells, self.r_tx)
         r_t = self.r_tx - cells
         cos_tx = (r_t @ self.r_tx) / (self.tx_distances * np.linalg.norm(self.r_tx))
-        g_t = np.clip(cos_tx, 0.0, 1.0) ** q / (0.5 * beta((q + 1) / 2, 0.5))
+        g_t = np.clip(cos_tx, 0.0, 1.0) ** q / cosine_power_integral(q)
         cos_t = np.abs(r_t @ self.normal) / self.tx_distances
         self._g_t_cos2 = g_t * cos_t * cos_t
         self._sin_t = _sin_from_cos(cos_t)

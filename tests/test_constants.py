@@ -117,3 +117,13 @@ def test_phase_h_uses_the_shared_constants():
 def test_fmi2_size_is_read_by_the_build():
     cmake = (SOURCE.parent / "CMakeLists.txt").read_text()
     assert "FMI2_M ([0-9]+)" in cmake and "RANGE 1 30" not in cmake
+
+
+def test_the_physical_constants_are_scipys_codata_edition():
+    """C0, EPS0 and MU0 are written out (importing scipy.constants costs a run 0.1 s); they are
+    the values of scipy.constants where scipy carries the same CODATA edition (2022)."""
+    constants = pytest.importorskip("scipy.constants")
+    if constants.physical_constants["vacuum mag. permeability"][0] != 1.25663706127e-06:
+        pytest.skip("this scipy carries another CODATA edition")
+    assert (k.C0, k.EPS0, k.MU0) == (constants.c, constants.epsilon_0, constants.mu_0)
+    assert k.ETA0 == float(np.sqrt(constants.mu_0 / constants.epsilon_0))

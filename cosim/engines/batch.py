@@ -30,6 +30,7 @@ import numpy as np
 
 from ...physics.checks import check_count
 from ...physics import constants as k
+from ...physics.cell import reflection_coefficient
 from ...physics.constants import MOD_LIMIT
 from ...plant.backscatter import dbm
 from ...plant.delay import delay_steps, delayed_index
@@ -47,7 +48,14 @@ _SIGNATURES = {
     "risBatchIdealSums": [_LONG, _LONG, _LONG, _P, _P, _P, _DOUBLE, _P, _P, _P, _P, _P, _P],
     "risChannelTerms": [_LONG, _LONG, _P, _P, _P, _P, _P, _P, _P, _P, _DOUBLE, _P, _INT, _P, _P,
                         _P, _P],
+    "risVoltageFieldSums": [_LONG, _LONG, _P, _P, _P, _LONG, ctypes.POINTER(_LONG), _INT, _LONG,
+                            _P, _P, _P, _P, _P, _P],
 }
+_RETURNS = {"risChannelTerms": _INT, "risVoltageFieldSums": _LONG}
+
+
+class KernelRangeError(ValueError):
+    """Positions that put a cell's phase beyond the kernel's exact range."""
 
 
 def _kernel():
@@ -60,7 +68,7 @@ def _kernel():
     functions = {}
     for name, argtypes in _SIGNATURES.items():
         f = getattr(lib, name)
-        f.restype, f.argtypes = (_INT if name == "risChannelTerms" else None), argtypes
+        f.restype, f.argtypes = _RETURNS.get(name), argtypes
         functions[name] = f
     return functions
 
@@ -69,7 +77,7 @@ def _ptr(a):
     return None if a is None else a.ctypes.data_as(_P)
 
 
-class _Trajectory:
+class TrajectoryTerms:
     """Per-trajectory quantities: the channel terms (w, dist, a_re, a_im), shared read-only
     through :func:`_channel_terms`, and the ideal sums."""
 
@@ -84,7 +92,7 @@ _TERMS_LOCK = threading.Lock()
 
 
 def _channel_terms(plant, p, keep):
-    """The channel terms of the true positions p (K, 3): see :meth:`_KernelPlant.channel_terms`
+    """The channel terms of the true positions p (K, 3): see :meth:`KernelPlant.channel_terms`
     (the phasors only for a reflection by bins or a deterministic path, which many realizations
     share). With ``keep`` (a deterministic path) they are kept for the next call, so a study
     that sweeps sigma_n, t_d or the schemes over one path computes them once (read-only arrays;
@@ -116,7 +124,7 @@ def _channel_terms(plant, p, keep):
     return terms
 
 
-class _KernelPlant(Plant):
+class KernelPlant(Plant):
     """The reference engine's plant of one run configuration, plus the kernel's arrays."""
 
     def __init__(self, cfg, lut):
@@ -127,6 +135,9 @@ class _KernelPlant(Plant):
         gamma = self.gamma_of_bin
         self.g_re = None if gamma is None else np.ascontiguousarray(gamma.real)
         self.g_im = None if gamma is None else np.ascontiguousarray(gamma.imag)
+        # the voltage of each bin, where the reflection is Gamma(V) (voltage_sums)
+        self.v_keys = (np.ascontiguousarray(lut.voltages, dtype=float)
+                       if cfg.reflection == "varactor" else None)
         self.squared = cfg.power == "paper"
         self.extent = float(np.linalg.norm(cells, axis=1).max())
         ch, g = self.channel, self.geometry
@@ -144,7 +155,7 @@ class _KernelPlant(Plant):
         top = np.abs(r).max() if r.size else 0.0
         reach = self.k * (self.dt.max() + top * np.sqrt(3) + self.extent)
         if not reach < min(MOD_LIMIT, SINCOS_LIMIT):
-            raise ValueError(f"{what} up to {top:.3g} m are beyond the batch kernel's phase "
+            raise KernelRangeError(f"{what} up to {top:.3g} m are beyond the batch kernel's phase "
                              "range; use the reference engine")
 
     def channel_terms(self, p, phasor):
@@ -201,6 +212,30 @@ class _KernelPlant(Plant):
             _ptr(self.g_im), _ptr(work), _ptr(out_re), _ptr(out_im))
         return out_re + 1j * out_im
 
+    def voltage_sums(self, a_re, a_im, rows, index):
+        """sum_c a_kc Gamma(V_kc) (squared for the paper model) for voltages a master received:
+        step k applies the row ``rows[index[k]]`` (rows: (R, C), a view whose rows may be
+        strided); a_re, a_im (K, C) the phasors of the true positions. Gamma is the cell
+        model's of the table's voltages, looked up by exact value in C; a voltage not in the
+        table (an FMU other than ours) makes the step's sums come from the cell model in numpy.
+        Returns complex (K,)."""
+        K, C = a_re.shape
+        index = np.ascontiguousarray(index, dtype=np.int_)
+        stride = rows.strides[0] // rows.itemsize
+        out_re, out_im, work = np.empty(K), np.empty(K), np.empty(2 * C)
+        missing = self.kernel["risVoltageFieldSums"](
+            K, C, _ptr(a_re), _ptr(a_im), rows.ctypes.data_as(_P), stride,
+            index.ctypes.data_as(ctypes.POINTER(_LONG)), int(self.squared), len(self.v_keys),
+            _ptr(self.v_keys), _ptr(self.g_re), _ptr(self.g_im), _ptr(work),
+            _ptr(out_re), _ptr(out_im))
+        if missing < 0:
+            raise MemoryError("batch kernel: no memory for the voltage table")
+        if missing:
+            g = reflection_coefficient(rows[index])
+            a = a_re + 1j * a_im
+            return np.sum(a * (g * g if self.squared else g), axis=1)
+        return out_re + 1j * out_im
+
     def sums_dbm(self, s):
         """Received power, dBm, from kernel / matrix-vector cell sums ``s``."""
         return dbm(self.channel.power_of_sum(s, self.cfg.power))
@@ -219,7 +254,7 @@ class BatchEngine:
     def __init__(self, scenario, modes, lut, workers=2):
         self.scenario, self.modes = scenario, modes
         self.workers = check_count("workers", workers)
-        self.plant = _KernelPlant(scenario.config, lut)
+        self.plant = KernelPlant(scenario.config, lut)
         self.extra = {"engines": {m: self.name for m in modes if m != "ideal"}}
 
     def _block(self, rs, seeds, shared, applied):
@@ -236,7 +271,7 @@ class BatchEngine:
             drawn[r] = Realization(t, p, fix_t, fix_y, r_hat, {})
         for r in rs:
             real = drawn[r]
-            traj = shared if shared is not None else _Trajectory(plant, real.p)
+            traj = shared if shared is not None else TrajectoryTerms(plant, real.p)
             real.power_dbm["ideal"] = plant.sums_dbm(traj.ideal)
             own = [real.r_hat[m][applied] for m in modes[1:]]
             if shared is None:      # this realization's path: its modes share one pass
@@ -258,7 +293,7 @@ class BatchEngine:
         if not self.scenario.stochastic:
             t, p = self.scenario.true_positions()
             check_path(self.scenario, t, p)     # before the channel terms are computed from it
-            shared = _Trajectory(self.plant, p, keep=True)
+            shared = TrajectoryTerms(self.plant, p, keep=True)
         seeds = realization_seeds(cfg)
         blocks = [range(i, min(i + _BLOCK, cfg.realizations))
                   for i in range(0, cfg.realizations, _BLOCK)]

@@ -1,23 +1,19 @@
-"""The ``fmu`` engine: an fmpy co-simulation master with the controller FMU in the block loop of
-:mod:`~ris_predictive_control.cosim.engines.blocks`.
+"""The ``fmu`` engine: an fmpy co-simulation master stepping the controller FMU, one instance
+per mode, side by side: at every control period T set ``y``, ``y_time`` (the held fix) -> read
+``r_hat``, ``V`` (direct feedthrough: the setting for t_k) -> ``doStep(t_k, T)``.
 
-One pass per realization steps, at every control period T and in this order:
-
-1. the plant source blocks (UE motion, localizer): the true position p[k] and the held fix;
-2. every controller FMU instance (one per mode, side by side): set ``y``, ``y_time`` -> read
-   ``r_hat``, ``V`` (direct feedthrough: the setting for t_k) -> ``doStep(t_k, T)``;
-3. per mode, the delay line and the backscatter block: the power at the true UE position.
-
-That is the reference loop's order, so the same fixes give the same powers. The FMU offers every
+The plant is computed around those steps in C (:mod:`.fmu_loop`, the default) or, with
+``plant="blocks"``, the instances sit in the block loop of
+:mod:`~ris_predictive_control.cosim.engines.blocks` (UE motion, localizer, controller, delay
+line, backscatter, step by step); both give the reference loop's powers. The FMU offers every
 mode of the project (naive, OPS, OPA and the Kalman modes, with the run's ``sigma_n`` and the
 Kalman options in force); a mode an older or a user's FMU does not offer runs in the Python
-controller in the same loop, and the result says so (``extra["engines"]``). A step costs three FMI calls at most (set the fix,
-get r_hat and V in one call, doStep), made through the FMU's C functions with arguments built
-once per instance: fmpy's wrappers convert and check every argument on every call, which cost
-several times the controller's own work at 30 x 30. Inputs keep their values between steps
-(FMI 2 and 3), so a fix is set only when it changed.
+controller, and the result says so (``extra["engines"]``). A step costs three FMI calls at most
+(set the fix, get r_hat and V in one call, doStep), made through the FMU's C functions with
+arguments built once per instance: fmpy's wrappers convert and check every argument on every
+call, which cost several times the controller's own work at 30 x 30. Inputs keep their values
+between steps (FMI 2 and 3), so a fix is set only when it changed.
 """
-
 import os
 import shutil
 import sys
@@ -36,9 +32,15 @@ from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_K, FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
+from .kalman_parameters import check_fmu_ladders, kalman_parameters
+from ...controller.lut import PhaseLUT
 from ...controller.observer import MODE_NUMBERS
+from ...physics.checks import check_choice
 from ...plant.blocks import Block
+from ..realization import draw_ues, realization_seeds
+from .batch import KernelRangeError, KernelPlant
 from .blocks import build_loop, python_controller, run_loop
+from .fmu_loop import kernel_realization
 
 
 class _Buffer:
@@ -176,7 +178,8 @@ class ControllerFMU:
         c, fix, out = c_void_p(self.fmu.component), self._fix, self._outputs
         n_fix, n_out = ((fix.n_values,), (out.n_values,)) if self.fmi3 else ((), ())
         self._set = partial(set_, c, fix.vr_ptr, fix.nvr, fix.ptr, *n_fix)
-        self._get = partial(get, c, out.vr_ptr, out.nvr, out.ptr, *n_out)
+        self._get_at, self._n_out = partial(get, c, out.vr_ptr, out.nvr), n_out
+        self._outputs_at = c_void_p(out.values.ctypes.data)
         self._t, self._h = c_double(), c_double()
         if self.fmi3:   # noSetFMUStatePriorToCurrentPoint; then the four output arguments
             self._step_out = [c_bool(), c_bool(), c_bool(), c_double()]
@@ -257,20 +260,28 @@ class ControllerFMU:
             fix = (y[0], y[1], y[2], y_time)
         else:
             fix = (*np.ravel(y).tolist(), *np.ravel(y_time).tolist())
-        if fix != self._last_fix:   # FMU inputs keep their values and are screened at every step
+        # FMU inputs keep their values and are screened at every step: set a changed fix only
+        self.step_into(None if fix == self._last_fix else fix, t, h, self._outputs_at)
+        self._last_fix = fix
+        return self._r_hat, self._V
+
+    def step_into(self, fix, t, h, out):
+        """:meth:`step` for a master that keeps every step's outputs: ``fix`` the input values
+        (y flattened, then y_time; None while the fix is held), and r_hat, V written to ``out``
+        (a ``c_void_p`` to 3 + M N doubles)."""
+        if fix is not None:
             self._fix.values[:] = fix
             status = self._set()
             if status > 1:
                 self._failed(0, status)
-            self._last_fix = fix
-        status = self._get()
+            self._last_fix = None
+        status = self._get_at(out, *self._n_out)
         if status > 1:
             self._failed(1, status)
         self._t.value, self._h.value = t, h
         status = self._step()
         if status > 1:
             self._failed(2, status)
-        return self._r_hat, self._V
 
     def close(self):
         """Terminate and free the instance."""
@@ -295,31 +306,6 @@ class FMUController(Block):
         r_hat, V = self.instance.step(self.u("y"), self.u("y_time"), t, (k + 1) * self.T - t)
         self.set_output("r_hat", r_hat)
         self.set_output("V", V)
-
-
-FMU_LADDER = 5      # the controller FMU's adaptive bank: 5 CV and 5 CA filters (kalman.h)
-
-
-def _ladders_fit(options):
-    return len(options.cv_ladder) == len(options.ca_ladder) == FMU_LADDER
-
-
-def check_fmu_ladders(options, remedy):
-    """ValueError when the Kalman options' ladders do not fit the FMU's adaptive bank."""
-    if not _ladders_fit(options):
-        raise ValueError(f"the controller FMU's adaptive bank has ladders of {FMU_LADDER} filters "
-                         f"each; the Kalman options have {len(options.cv_ladder)} and "
-                         f"{len(options.ca_ladder)}: {remedy}")
-
-
-def kalman_parameters(options):
-    """The Kalman options as controller FMU parameters (name -> value); the ladders only where
-    they fit the FMU's bank (only the adaptive mode uses them, and it is refused otherwise)."""
-    values = {name: getattr(options, name) for name in OPTION_NAMES}
-    if not _ladders_fit(options):
-        values.pop("cv_ladder")
-        values.pop("ca_ladder")
-    return values
 
 
 def mode_numbers(var):
@@ -349,11 +335,15 @@ class FMUEngine:
     fmi_version : {2, 3}
     fmu : path, optional
         An FMU file to use instead of the installed one.
+    plant : {'kernel', 'blocks'}
+        The plant in C around the FMU steps (:mod:`.fmu_loop`) or the block loop; the result's
+        ``extra["plant"]`` says which ran ('blocks' also where positions leave the kernel's
+        exact phase range).
     """
 
     name = "fmu"
 
-    def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None):
+    def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None, plant="kernel"):
         self.scenario, self.modes, self.lut = scenario, modes, lut
         cfg = scenario.config
         if fmi_version == 2 and (cfg.M, cfg.N) != (FMI2_M, FMI2_N):
@@ -368,6 +358,9 @@ class FMUEngine:
         self.extra = {"fmi": fmi_version, "engines": {
             m: "fmu" if m in offered else "python" for m in modes if m != "ideal"}}
         self.kalman = current_options()      # the Kalman options in force when the run starts
+        self.extra["plant"] = check_choice("plant", plant, ("kernel", "blocks"))
+        if plant == "kernel":
+            self._plant = KernelPlant(cfg, lut if lut is not None else PhaseLUT.default())
         if "adaptive" in modes and self.extra["engines"]["adaptive"] == "fmu":
             check_fmu_ladders(self.kalman, "use the reference or batch engine")
 
@@ -386,10 +379,50 @@ class FMUEngine:
             return {}
         return {"K": cfg.K, "slot": cfg.slot, "switch_ahead": cfg.switch_ahead}
 
+    def _instance(self, unzipdir, log, mode, name, lut_file):
+        cfg = self.scenario.config
+        return ControllerFMU(unzipdir, self.model, dict(
+            mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency, r_tx=cfg.r_tx,
+            M=cfg.M, N=cfg.N, horizon=cfg.horizon, **self._kalman_parameters(), **lut_file,
+            **self._tdma_parameters()), name=name, log=log)
+
+    def _kernel_run(self, seeds, new_instance):
+        """The realization of ``seeds`` with the plant in C (:mod:`.fmu_loop`), or None where a
+        position is beyond the kernel's phase range (the block loop then computes it)."""
+        fmus = {}
+        try:
+            for m in (m for m in self.modes if self.extra["engines"].get(m) == "fmu"):
+                fmus[m] = new_instance(m, f"{m}_controller")
+            return kernel_realization(self.scenario, self.modes, self._plant,
+                                      draw_ues(self.scenario, seeds), fmus)
+        except KernelRangeError:
+            self.extra["plant"] = "blocks"
+            return None
+        finally:
+            for inst in fmus.values():
+                inst.close()
+
+    def _block_run(self, r, new_instance):
+        """Realization r in the block loop, the FMU instances among the plant blocks."""
+        cfg = self.scenario.config
+        python = python_controller(cfg, self.lut)
+        instances = []
+
+        def controller(mode, name):
+            if self.extra["engines"][mode] == "python":
+                return python(mode, name)
+            instances.append(new_instance(mode, name))
+            return FMUController(instances[-1], cfg.T, name)
+        try:
+            system = build_loop(self.scenario, self.modes, controller, self.lut, r)
+            return run_loop(system, self.scenario, self.modes)
+        finally:
+            for inst in instances:
+                inst.close()
+
     def realizations(self):
         """Yield (r, :class:`Realization`) for every realization, in order."""
         cfg = self.scenario.config
-        python = python_controller(cfg, self.lut)
         log = FMULog()
         unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
         try:
@@ -399,27 +432,16 @@ class FMUEngine:
                 path = os.path.join(unzipdir, "run_lut.csv")
                 self.lut.save(path, "the run's LUT")
                 lut_file = {"lut_file": path}
-            for r in range(cfg.realizations):
-                instances = []
-
-                def controller(mode, name):
-                    if self.extra["engines"][mode] == "python":
-                        return python(mode, name)
-                    inst = ControllerFMU(unzipdir, self.model, dict(
-                        mode=mode, t_d_hat=cfg.t_d_hat, T_M=cfg.T_M, f=cfg.frequency,
-                        r_tx=cfg.r_tx, M=cfg.M, N=cfg.N, horizon=cfg.horizon,
-                        **self._kalman_parameters(), **lut_file, **self._tdma_parameters()),
-                        name=name, log=log)
-                    instances.append(inst)
-                    return FMUController(inst, cfg.T, name)
+            new_instance = partial(self._instance, unzipdir, log, lut_file=lut_file)
+            for r, seeds in enumerate(realization_seeds(cfg)):
                 try:
-                    system = build_loop(self.scenario, self.modes, controller, self.lut, r)
-                    realization = run_loop(system, self.scenario, self.modes)
+                    realization = None
+                    if self.extra["plant"] == "kernel":
+                        realization = self._kernel_run(seeds, new_instance)
+                    if realization is None:
+                        realization = self._block_run(r, new_instance)
                 except FMICallException as exc:
                     raise log.refusal(exc) from None
-                finally:
-                    for inst in instances:
-                        inst.close()
                 yield r, realization
         finally:
             shutil.rmtree(unzipdir, ignore_errors=True)

@@ -11,7 +11,7 @@ results equal the Python reference to about 1e-9 m, the FMU's own tolerance
 (:func:`controller.predictor.predict_run`), already fast.
 
 The C run uses the Kalman options in force (:func:`controller.kalman.current_options`), mapped
-to the FMU's parameters by :func:`~ris_predictive_control.cosim.engines.fmu.kalman_parameters`.
+to the FMU's parameters by :func:`~ris_predictive_control.cosim.engines.kalman_parameters.kalman_parameters`.
 Where the FMU's filters cannot run them, the Python reference does, with the same result:
 adaptive ladders that do not fit the FMU's bank (5 CV and 5 CA filters; the other modes use
 no ladder and stay in C), options the FMU's
@@ -35,7 +35,7 @@ from ...controller.observer import MODE_NUMBERS
 from ...controller.predictor import fixes_in_use, predict_run
 from ...physics.checks import check_choice, check_positive
 from ...physics.constants import CA_LADDER, CV_LADDER
-from .fmu import FMU_LADDER, kalman_parameters
+from .kalman_parameters import FMU_LADDER, kalman_parameters
 
 # the batch kernel library (batch.py takes its path from here)
 KERNEL_FILE = Path(__file__).parents[1] / "native" / "libris_batch.so"
@@ -72,7 +72,7 @@ def _predict_run():
 
 def c_options(sigma_n, opts=None, mode="adaptive"):
     """The options array of ``risPredictRun``: sigma_n, the scalar Kalman options and the two
-    ladders (from :func:`~ris_predictive_control.cosim.engines.fmu.kalman_parameters`, the FMU's
+    ladders (from :func:`~ris_predictive_control.cosim.engines.kalman_parameters.kalman_parameters`, the FMU's
     mapping), or None when ``mode`` is adaptive and its ladders do not fit the FMU's bank (the
     other modes do not use the ladders, so they get the default ones)."""
     values = kalman_parameters(opts if opts is not None else current_options())

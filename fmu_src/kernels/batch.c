@@ -164,6 +164,104 @@ RIS_CLONES RIS_EXPORT void risBatchFieldSums(
     }
 }
 
+/* Reflection coefficients by voltage: an open-addressing table of the L voltages of a LUT,
+ * keyed by their bits (an exact match, so a voltage's Gamma is the one the caller computed for
+ * it), with 2^bits slots of indices into the voltages, -1 where empty. */
+typedef struct {
+    int32_t *slot;
+    int shift;
+    uint64_t mask;
+} VoltageTable;
+
+static RIS_INLINE uint64_t voltageHash(uint64_t key, int shift) {
+    return (key * 0x9E3779B97F4A7C15ULL) >> shift;
+}
+
+static int voltageTableInit(VoltageTable *t, long L, const double *voltages) {
+    int bits = 1;
+    long i;
+    while ((1L << bits) < 2 * L) {
+        bits++;
+    }
+    t->shift = 64 - bits;
+    t->mask = (1ULL << bits) - 1;
+    t->slot = malloc(sizeof(int32_t) << bits);
+    if (!t->slot) {
+        return -1;
+    }
+    memset(t->slot, 0xff, sizeof(int32_t) << bits);
+    for (i = 0; i < L; i++) {
+        uint64_t key, h;
+        memcpy(&key, voltages + i, sizeof key);
+        for (h = voltageHash(key, t->shift); t->slot[h] >= 0; h = (h + 1) & t->mask) {
+            if (memcmp(voltages + t->slot[h], voltages + i, sizeof(double)) == 0) {
+                break;      /* a repeated voltage: the first entry stands */
+            }
+        }
+        if (t->slot[h] < 0) {
+            t->slot[h] = (int32_t)i;
+        }
+    }
+    return 0;
+}
+
+/* g_c = Gamma(v_c) for the C voltages v; the number of voltages not in the table (their g is
+ * left as it was). */
+static long voltageReflection(const VoltageTable *t, long C, const double *v,
+                              const double *voltages, const double *gamma_re,
+                              const double *gamma_im, double *g_re, double *g_im) {
+    long c, missing = 0;
+    for (c = 0; c < C; c++) {
+        uint64_t key, h;
+        memcpy(&key, v + c, sizeof key);
+        for (h = voltageHash(key, t->shift); t->slot[h] >= 0; h = (h + 1) & t->mask) {
+            if (memcmp(voltages + t->slot[h], v + c, sizeof(double)) == 0) {
+                break;
+            }
+        }
+        if (t->slot[h] < 0) {
+            missing++;
+        } else {
+            g_re[c] = gamma_re[t->slot[h]];
+            g_im[c] = gamma_im[t->slot[h]];
+        }
+    }
+    return missing;
+}
+
+/* out[k] = sum_c a_kc g_kc for K steps whose RIS voltages are given, as a master receives them
+ * from the controller: step k applies the C voltages at rows + index[k] stride, g = Gamma(V)
+ * of the LUT's voltages (the L voltages with their gamma_re, gamma_im), squared for the paper's
+ * power model. A row equal to the previous step's keeps its g. a_re, a_im are row-major
+ * (K, C); work holds 2 C doubles. Returns 0; the number of voltages that are
+ * not in the table (the sums are then incomplete: the caller computes Gamma itself); or -1
+ * when out of memory. */
+RIS_CLONES RIS_EXPORT long risVoltageFieldSums(
+    long K, long C, const double *a_re, const double *a_im, const double *rows, long stride,
+    const long *index, int squared, long L, const double *voltages, const double *gamma_re,
+    const double *gamma_im, double *work, double *out_re, double *out_im) {
+    double *g_re = work, *g_im = work + C;
+    const double *previous = NULL;
+    VoltageTable table;
+    long k, missing = 0;
+    if (voltageTableInit(&table, L, voltages)) {
+        return -1;
+    }
+    for (k = 0; k < K && missing == 0; k++) {
+        const double *v = rows + index[k] * stride;
+        if (!previous || (v != previous && memcmp(v, previous, (size_t)C * sizeof(double)))) {
+            missing = voltageReflection(&table, C, v, voltages, gamma_re, gamma_im, g_re, g_im);
+            if (squared) {
+                square(C, g_re, g_im);
+            }
+            previous = v;
+        }
+        multiplySum(C, a_re + k * C, a_im + k * C, g_re, g_im, out_re + k, out_im + k);
+    }
+    free(table.slot);
+    return missing;
+}
+
 static RIS_INLINE uint64_t bitsOf(double x) {
     uint64_t b;
     memcpy(&b, &x, sizeof b);

@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "benchutil.h"
 #include "fmi2FunctionTypes.h"
@@ -227,6 +228,10 @@ int main(int argc, char *argv[]) {
     free(out);
     free(vrIn);
     free(vrOut);
-    /* no dlclose: a pythonfmu FMU's interpreter is not made to be unloaded and loaded again */
-    return 0;
+    /* no dlclose: a pythonfmu FMU's interpreter is not made to be unloaded and loaded again.
+       And no exit() either: pythonfmu 0.7's library frees its interpreter's state in a static
+       destructor and then reads it in its own fini function (valgrind: a read after free in
+       finalizePythonInterpreter, under exit), which glibc may abort on ("free(): corrupted
+       unsorted chunks") after the results are out. _exit skips the libraries' exit code. */
+    _exit(0);
 }

@@ -126,7 +126,7 @@ def test_kernel_channel_terms_equal_the_plant_channel(power, reflection):
     from ris_predictive_control.controller.lut import PhaseLUT
     sc = load_scenario("ue3", profile="paper-fit", duration=0.3, power=power,
                        reflection=reflection, M=12, N=10)
-    plant = batch._KernelPlant(sc.config, PhaseLUT.default())
+    plant = batch.KernelPlant(sc.config, PhaseLUT.default())
     _, p = sc.true_positions()
     p = np.ascontiguousarray(p)
     terms = plant.channel.terms(p)

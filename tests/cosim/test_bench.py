@@ -66,7 +66,8 @@ def is_time(value, low, high):
 def test_bench_prints_every_item_once(bench):
     """The top-level keys, the machine, the repeat count and the notes."""
     expected = {"machine", "repeat", "fmu_step", "notes", "fmpy_floor_us", "peer",
-                "ue1_fmu_run_s", "startup", "noise_study", "channel_step", "targets"}
+                "ue1_fmu_run_s", "ue1_plots_s", "startup", "noise_study", "channel_step",
+                "targets"}
     if BENCH_BINARY.exists():
         expected.add("modes")
     assert set(bench) == expected
@@ -179,16 +180,19 @@ def test_bench_peer_ratios_are_the_quotients_they_name(bench):
 
 
 def test_bench_run_times_are_seconds(bench):
-    """The UE1 run in the master, the whole commands in fresh interpreters (the run also draws
-    the plots; --help imports only the command line), and the quick noise study (10
+    """The UE1 run in the master and its two figures, the whole commands in fresh interpreters
+    (the run also draws the plots; --help imports only the command line; the imports the
+    figures need), and the quick noise study (10
     realisations, its peak RSS) with the reference engine's estimate: one point, one
     realisation, scaled by the 13 points and 10 realisations."""
     assert is_time(bench["ue1_fmu_run_s"], 1e-3, 600)
+    assert is_time(bench["ue1_plots_s"], 1e-3, 600)
     st = bench["startup"]
-    assert set(st) == {"run_ue1_s", "imports_s", "help_s", "pass_s"}
+    assert set(st) == {"run_ue1_s", "imports_s", "figure_imports_s", "help_s", "pass_s"}
     for value in st.values():
         assert is_time(value, 1e-3, 600)
     assert st["run_ue1_s"] > st["imports_s"] and st["help_s"] > st["pass_s"]
+    assert st["figure_imports_s"] > st["pass_s"]
     noise = bench["noise_study"]
     assert set(noise) == {"realizations", "wall_s", "peak_rss_mib", "reference_point_s",
                           "reference_realizations", "reference_scale", "reference_estimate_s"}

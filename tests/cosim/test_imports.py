@@ -1,5 +1,6 @@
 """The main job imports only what it uses: a run of the paper's schemes through the FMU does not
-load filterpy or scipy.stats (about 0.7 s of start-up), and `--help` loads no model at all."""
+load filterpy or scipy (filterpy and scipy.stats about 0.7 s of start-up, scipy.constants and
+scipy.special 0.1 s), and `--help` loads no model at all."""
 
 import subprocess
 import sys
@@ -12,7 +13,7 @@ from ris_predictive_control.cosim import commands
 from ris_predictive_control.cosim.run import simulate
 from ris_predictive_control.cosim.scenarios import load_scenario
 simulate(load_scenario("ue1", duration=0.05), ["ideal", "naive", "ops", "opa"], "{engine}")
-print(sorted(m for m in ("filterpy", "scipy.stats", "scipy.signal") if m in sys.modules))
+print(sorted({{m.split(".")[0] for m in sys.modules if m.startswith(("filterpy", "scipy"))}}))
 """
 
 

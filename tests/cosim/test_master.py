@@ -193,3 +193,70 @@ def test_master_step_sets_a_fix_only_when_it_changed(fmi, tmp_path):
     with pytest.raises(FMICallException, match="DoStep"):
         inst.step(y, 7 * T, 3 * T, T)               # wrong communication point
     inst.close()
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("overrides", [
+    {"reflection": "varactor", "power": "coherent"},
+    {"reflection": "varactor", "power": "paper", "sigma_n": 0.2, "realizations": 2},
+    {"reflection": "ideal", "power": "paper", "K": 3, "slot": 0.005},
+    {"reflection": "varactor", "power": "coherent", "K": 2, "t_d": 0.05, "jitter": 0.02},
+])
+def test_the_plant_in_c_equals_the_plant_blocks(fmi, overrides):
+    """The fmu engine's plant in C (fmu_loop, the default) and its block loop (plant='blocks')
+    drive the same FMU with the same fixes: the same r_hat bit for bit, the same powers to
+    rounding (both of every step, not only the losses), with a delay longer than a fix period
+    too, and TDMA."""
+    _fmu_or_skip(fmi)
+    sc = load_scenario("ue1", duration=0.4, seed=3, **overrides)
+    kernel = simulate(sc, MODES, "fmu", fmi_version=fmi)
+    blocks = simulate(sc, MODES, "fmu", fmi_version=fmi, plant="blocks")
+    assert kernel.extra["plant"] == "kernel" and blocks.extra["plant"] == "blocks"
+    for m in MODES:
+        np.testing.assert_allclose(kernel.power_dbm[m], blocks.power_dbm[m], rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(kernel.r_hat[m], blocks.r_hat[m])
+
+
+def test_the_fmu_engine_runs_more_steps_than_a_block_of_the_plant(monkeypatch):
+    """Blocks of the plant's evaluation: the delay line's rows carried from one block to the
+    next (blocks of 7 steps here, t_d = 20 steps)."""
+    _fmu_or_skip(3)
+    from ris_predictive_control.cosim.engines import fmu_loop
+    monkeypatch.setattr(fmu_loop, "CHUNK_STEPS", 7)
+    sc = load_scenario("ue1", duration=0.3, sigma_n=0.1, seed=1)
+    got, ref = simulate(sc, MODES, "fmu", fmi_version=3), simulate(sc, MODES)
+    for m in MODES:
+        np.testing.assert_allclose(got.power_dbm[m], ref.power_dbm[m], rtol=0, atol=1e-9)
+
+
+def test_positions_beyond_the_kernels_range_fall_back_to_the_plant_blocks(monkeypatch):
+    """Where the kernel's phases would leave their exact range, the fmu engine computes the
+    realization in the block loop, and says so."""
+    _fmu_or_skip(2)
+    from ris_predictive_control.cosim.engines import batch
+    monkeypatch.setattr(batch, "SINCOS_LIMIT", 1.0)
+    sc = load_scenario("ue1", duration=0.2)
+    got, ref = simulate(sc, MODES, "fmu"), simulate(sc, MODES)
+    assert got.extra["plant"] == "blocks"
+    for m in MODES:
+        np.testing.assert_allclose(got.power_dbm[m], ref.power_dbm[m], rtol=0, atol=1e-9)
+
+
+def test_voltages_outside_the_lut_take_the_cell_model():
+    """The plant in C looks Gamma up by exact voltage; an FMU's voltage that is not one of the
+    table's (another FMU's) makes those steps' sums come from the cell model: the same sums."""
+    from ris_predictive_control.controller.lut import PhaseLUT
+    from ris_predictive_control.cosim.engines.batch import KernelPlant
+    from ris_predictive_control.physics.cell import reflection_coefficient
+    sc = load_scenario("ue1", duration=0.01)
+    plant = KernelPlant(sc.config, PhaseLUT.default())
+    p = sc.true_positions()[1]
+    *_, a_re, a_im = plant.channel_terms(p, phasor=True)
+    rng = np.random.default_rng(0)
+    table = rng.choice(plant.v_keys, size=(4, plant.geometry.size))
+    index = rng.integers(0, 4, size=len(p))
+    a = a_re + 1j * a_im
+    for rows in (table, table + 1e-3):      # the LUT's voltages, then others
+        expected = np.sum(a * reflection_coefficient(rows[index]), axis=1)
+        np.testing.assert_allclose(plant.voltage_sums(a_re, a_im, rows, index), expected,
+                                   rtol=1e-12)

@@ -24,7 +24,7 @@ from ris_predictive_control.cosim.engines.reference import Plant
 from ris_predictive_control.physics import constants as k
 from ris_predictive_control.physics.cell import reflection_coefficient
 from ris_predictive_control.physics.geometry import RISGeometry
-from ris_predictive_control.plant.backscatter import Backscatter, Channel
+from ris_predictive_control.plant.backscatter import Backscatter, Channel, cosine_power_integral
 from ris_predictive_control.plant.delay import DelayLine, delay_steps
 
 from plant_fmus import Callbacks2, Logger2, assert_conformant, built
@@ -337,15 +337,17 @@ def wallis(q):
 
 
 def test_bs_pattern_normalisation(cell_library):
-    """0.5 B((q + 1) / 2, 1 / 2) on both branches of the C function (tgamma below
-    (q + 1) / 2 = 20, Stirling's series above) to 1e-12 relative."""
+    """0.5 B((q + 1) / 2, 1 / 2) on both branches of the C function and its Python twin (tgamma
+    below (q + 1) / 2 = 20, Stirling's series above) to 1e-12 relative."""
     for q in (0, 1, 2, 7, 38, 39, 40, 100, 101, 1000, 250000):
         expected = wallis(q)
-        got = Decimal(cell_library.cosinePowerIntegral(float(q)))
-        assert abs(got - expected) <= Decimal(1e-13) * expected, (q, got, expected)
+        for function in (cell_library.cosinePowerIntegral, cosine_power_integral):
+            got = Decimal(function(float(q)))
+            assert abs(got - expected) <= Decimal(1e-13) * expected, (q, got, expected)
     for q in (0.5, 7.5, 38.999, 39.001, 100.3, 300.7):       # where scipy is exact enough
         expected = 0.5 * beta((q + 1) / 2, 0.5)
         assert abs(cell_library.cosinePowerIntegral(q) - expected) <= 1e-12 * expected, q
+        assert cosine_power_integral(q) == pytest.approx(expected, rel=1e-12, abs=0), q
 
 
 def test_cell_model_matches_python(cell_library):
