@@ -8,7 +8,6 @@ difference over its standard error, z, should rarely exceed 3. Noise-free determ
 """
 
 import json
-import math
 
 from ..controller.kalman import KalmanOptions
 from .estimates import difference, format_estimate, markdown_table, point_estimate

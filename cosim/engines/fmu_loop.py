@@ -60,43 +60,45 @@ class _Outputs:
 def kernel_realization(scenario, modes, plant, drawn, fmus):
     """One realization with the FMU instances ``fmus`` (mode -> ControllerFMU) in the loop and
     the plant in C (``plant``: the batch engine's plant of the run); the other modes of
-    ``modes`` but 'ideal' run the Python reference's predictors. Returns a Realization."""
+    ``modes`` but 'ideal' run the Python reference's predictors. Returns a Realization.
+
+    The plant works on blocks of CHUNK_STEPS steps, so its memory does not grow with the run:
+    the channel terms and the FMUs' V of one block (and of the d steps before it)."""
     cfg = scenario.config
     t, p, (fix_t, fix_y) = drawn.t, drawn.p, drawn.fixes[0]
     S, d = len(t), delay_steps(cfg.t_d, cfg.T)
-    traj = TrajectoryTerms(plant, p, keep=not scenario.stochastic)
     r_hat = {m: np.empty((S, 3)) for m in fmus}
-    power = {"ideal": plant.sums_dbm(traj.ideal)}
-    a_re, a_im = traj.terms[2:]
-    fixes, changed = fix_inputs(drawn)
-    out = {m: _Outputs(d, cfg.M * cfg.N) for m in fmus}
-    varactor = plant.v_keys is not None
-    sums = {m: np.empty(S, dtype=complex) for m in fmus} if varactor else {}
-    times, T = t.tolist(), cfg.T
-    for k0 in range(0, S, CHUNK_STEPS):
-        k1 = min(S, k0 + CHUNK_STEPS)
-        _drive(fmus, out, fixes, changed, times, T, k0, k1, d)
-        # the row in effect at step k is that of step max(k - d, 0); row i holds step k0 - d + i
-        rows_in_effect = np.maximum(np.arange(k0, k1) - d, 0) - (k0 - d)
-        for m, o in out.items():
-            r_hat[m][k0:k1] = o.rows[d:d + k1 - k0, :3]
-            if varactor:
-                sums[m][k0:k1] = plant.voltage_sums(a_re[k0:k1], a_im[k0:k1], o.rows[:, 3:],
-                                                    rows_in_effect)
-            o.carry(k1 - k0)
     for m in modes:
         if m != "ideal" and m not in fmus:
             r_hat[m] = drawn.served_positions(
                 lambda y, y_time, m=m: predicted_positions(m, y, y_time, t, cfg))
+    by_voltage = list(fmus) if plant.v_keys is not None else []
+    by_position = [m for m in modes if m != "ideal" and m not in by_voltage]
+    sums = {m: np.empty(S, dtype=complex) for m in modes}
     applied = delayed_index(S, d)
-    by_position = [m for m in modes if m != "ideal" and m not in sums]
-    if by_position:
-        for m, s in zip(by_position, plant.sums(traj, np.stack([r_hat[m][applied]
-                                                                for m in by_position]))):
-            sums[m] = s
-    power.update({m: plant.sums_dbm(s) for m, s in sums.items()})
+    fixes, changed = fix_inputs(drawn)
+    out = {m: _Outputs(d, cfg.M * cfg.N) for m in fmus}
+    times, T = t.tolist(), cfg.T
+    for k0 in range(0, S, CHUNK_STEPS):
+        k1 = min(S, k0 + CHUNK_STEPS)
+        _drive(fmus, out, fixes, changed, times, T, k0, k1, d)
+        for m, o in out.items():
+            r_hat[m][k0:k1] = o.rows[d:d + k1 - k0, :3]
+        terms = TrajectoryTerms(plant, p[k0:k1])
+        sums["ideal"][k0:k1] = terms.ideal
+        a_re, a_im = terms.terms[2:]
+        # the row in effect at step k is that of step max(k - d, 0); row i holds step k0 - d + i
+        rows_in_effect = applied[k0:k1] - (k0 - d)
+        for m in by_voltage:
+            sums[m][k0:k1] = plant.voltage_sums(a_re, a_im, out[m].rows[:, 3:], rows_in_effect)
+        if by_position:
+            r = np.stack([r_hat[m][applied[k0:k1]] for m in by_position])
+            for m, s in zip(by_position, plant.sums(terms, r)):
+                sums[m][k0:k1] = s
+        for o in out.values():
+            o.carry(k1 - k0)
     r_hat["ideal"] = p
-    return Realization(t, p, fix_t, fix_y, r_hat, power)
+    return Realization(t, p, fix_t, fix_y, r_hat, {m: plant.sums_dbm(s) for m, s in sums.items()})
 
 
 def _drive(fmus, out, fixes, changed, times, T, k0, k1, d):
