@@ -12,9 +12,7 @@ static const ValueReference float64Arrays[] = {
 bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
     ModelData *d = &comp->modelData;
     switch (vr) {
-#define VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
-    *var = (Float64Variable){DATA, LENGTH, KIND, RANGE, NAME}; \
-    return true
+#define VARIABLE FLOAT64_VARIABLE
         case vr_time: VARIABLE(&comp->time, 1, KindIndependent, RangeAny, "time");
         case vr_T_M: VARIABLE(&d->T_M, 1, KindParameter, RangePositive, "T_M");
         case vr_T: VARIABLE(&d->T, 1, KindParameter, RangePositive, "T");

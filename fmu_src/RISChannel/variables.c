@@ -13,9 +13,7 @@ static const ValueReference float64Arrays[] = {
 bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
     ModelData *d = &comp->modelData;
     switch (vr) {
-#define VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
-    *var = (Float64Variable){DATA, LENGTH, KIND, RANGE, NAME}; \
-    return true
+#define VARIABLE FLOAT64_VARIABLE
         case vr_time: VARIABLE(&comp->time, 1, KindIndependent, RangeAny, "time");
         case vr_p_tx: VARIABLE(&d->p_tx, 1, KindParameter, RangePositive, "p_tx");
         case vr_q: VARIABLE(&d->q, 1, KindParameter, RangeNonNegative, "q");

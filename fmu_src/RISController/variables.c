@@ -31,9 +31,7 @@ static double *servedAcceleration(ModelData *d) {
 bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
     ModelData *d = &comp->modelData;
     switch (vr) {
-#define VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
-    *var = (Float64Variable){DATA, LENGTH, KIND, RANGE, NAME}; \
-    return true
+#define VARIABLE FLOAT64_VARIABLE
         case vr_time: VARIABLE(&comp->time, 1, KindIndependent, RangeAny, "time");
         case vr_t_d_hat:
             VARIABLE(&d->t_d_hat, 1, KindTunableParameter, RangeNonNegative, "t_d_hat");

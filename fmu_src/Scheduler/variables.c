@@ -19,9 +19,7 @@ bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var)
         return true;
     }
     switch (vr) {
-#define VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
-    *var = (Float64Variable){DATA, LENGTH, KIND, RANGE, NAME}; \
-    return true
+#define VARIABLE FLOAT64_VARIABLE
         case vr_time: VARIABLE(&comp->time, 1, KindIndependent, RangeAny, "time");
         case vr_slot: VARIABLE(&d->slot, 1, KindParameter, RangePositive, "slot");
         case vr_lag: VARIABLE(&d->lag, 1, KindParameter, RangeNonNegative, "lag");

@@ -10,15 +10,11 @@ static const ValueReference float64Arrays[] = {vr_lead, vr_p};
 bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var) {
     ModelData *d = &comp->modelData;
     switch (vr) {
-        case vr_time:
-            *var = (Float64Variable){&comp->time, 1, KindIndependent, RangeAny, "time"};
-            return true;
-        case vr_lead:
-            *var = (Float64Variable){&d->lead, 1, KindParameter, RangeNonNegative, "lead"};
-            return true;
-        case vr_p:
-            *var = (Float64Variable){d->p, 3, KindOutput, RangeAny, "p"};
-            return true;
+#define VARIABLE FLOAT64_VARIABLE
+        case vr_time: VARIABLE(&comp->time, 1, KindIndependent, RangeAny, "time");
+        case vr_lead: VARIABLE(&d->lead, 1, KindParameter, RangeNonNegative, "lead");
+        case vr_p: VARIABLE(d->p, 3, KindOutput, RangeAny, "p");
+#undef VARIABLE
         default:
             return false;
     }

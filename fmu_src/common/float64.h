@@ -23,6 +23,11 @@ typedef struct {
     const char *name;
 } Float64Variable;
 
+/* in lookupFloat64's switch: a case's variable, found (*var filled, return true) */
+#define FLOAT64_VARIABLE(DATA, LENGTH, KIND, RANGE, NAME) \
+    *var = (Float64Variable){DATA, LENGTH, KIND, RANGE, NAME}; \
+    return true
+
 /* implemented by the model: the whole variable whose (first) value reference is vr */
 bool lookupFloat64(ModelInstance *comp, ValueReference vr, Float64Variable *var);
 /* implemented by the model: the first value reference of every Float64 variable, ascending
