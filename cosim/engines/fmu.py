@@ -319,8 +319,13 @@ def mode_numbers(var):
 
 
 def fmu_modes(model):
-    """The prediction modes a controller FMU offers."""
-    return tuple(mode_numbers(next(v for v in model.modelVariables if v.name == "mode")))
+    """The prediction modes a controller FMU offers; ValueError for an FMU without the
+    ``mode`` parameter (not a controller FMU of this project)."""
+    mode = next((v for v in model.modelVariables if v.name == "mode"), None)
+    if mode is None:
+        raise ValueError(f"the FMU {model.modelName!r} has no parameter 'mode': it is not a "
+                         "controller FMU of this project")
+    return tuple(mode_numbers(mode))
 
 
 class FMUEngine:

@@ -260,3 +260,15 @@ def test_voltages_outside_the_lut_take_the_cell_model():
         expected = np.sum(a * reflection_coefficient(rows[index]), axis=1)
         np.testing.assert_allclose(plant.voltage_sums(a_re, a_im, rows, index), expected,
                                    rtol=1e-12)
+
+
+def test_an_fmu_that_is_not_a_controller_is_refused_clearly():
+    """simulate(..., fmu=...) with another FMU (here the plant's UETrajectory): a ValueError that
+    says why, before anything runs."""
+    from ris_predictive_control.plant.fmu import plant_fmu_path
+    try:
+        other = plant_fmu_path("UETrajectory", 2)
+    except FileNotFoundError as exc:
+        pytest.skip(str(exc))
+    with pytest.raises(ValueError, match="no parameter 'mode'"):
+        simulate(load_scenario("ue1", duration=0.05), MODES, "fmu", fmu=other)
