@@ -14,6 +14,7 @@ arguments built once per instance: fmpy's wrappers convert and check every argum
 call, which cost several times the controller's own work at 30 x 30. Inputs keep their values
 between steps (FMI 2 and 3), so a fix is set only when it changed.
 """
+
 import os
 import shutil
 import sys
@@ -32,7 +33,6 @@ from fmpy.logging import addLoggerProxy
 
 from ...controller.fmu import FMI2_K, FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
-from .kalman_parameters import check_fmu_ladders, kalman_parameters
 from ...controller.lut import PhaseLUT
 from ...controller.observer import MODE_NUMBERS
 from ...physics.checks import check_choice
@@ -41,6 +41,7 @@ from ..realization import draw_ues, realization_seeds
 from .batch import KernelRangeError, KernelPlant
 from .blocks import build_loop, python_controller, run_loop
 from .fmu_loop import kernel_realization
+from .kalman_parameters import check_fmu_ladders, kalman_parameters
 
 
 class _Buffer:

@@ -11,7 +11,7 @@ results equal the Python reference to about 1e-9 m, the FMU's own tolerance
 (:func:`controller.predictor.predict_run`), already fast.
 
 The C run uses the Kalman options in force (:func:`controller.kalman.current_options`), mapped
-to the FMU's parameters by :func:`~ris_predictive_control.cosim.engines.kalman_parameters.kalman_parameters`.
+to the FMU's parameters by :func:`.kalman_parameters.kalman_parameters`.
 Where the FMU's filters cannot run them, the Python reference does, with the same result:
 adaptive ladders that do not fit the FMU's bank (5 CV and 5 CA filters; the other modes use
 no ladder and stay in C), options the FMU's
@@ -72,9 +72,9 @@ def _predict_run():
 
 def c_options(sigma_n, opts=None, mode="adaptive"):
     """The options array of ``risPredictRun``: sigma_n, the scalar Kalman options and the two
-    ladders (from :func:`~ris_predictive_control.cosim.engines.kalman_parameters.kalman_parameters`, the FMU's
-    mapping), or None when ``mode`` is adaptive and its ladders do not fit the FMU's bank (the
-    other modes do not use the ladders, so they get the default ones)."""
+    ladders (from :func:`.kalman_parameters.kalman_parameters`, the FMU's mapping), or None
+    when ``mode`` is adaptive and its ladders do not fit the FMU's bank (the other modes do not
+    use the ladders, so they get the default ones)."""
     values = kalman_parameters(opts if opts is not None else current_options())
     if "cv_ladder" not in values:
         if mode == "adaptive":
