@@ -40,7 +40,7 @@ ENGINES = {e.name: e for e in (FMUEngine, ReferenceEngine, BatchEngine, BlocksEn
                                SSPEngine)}
 # engine options for a run that is one of many running in parallel (a sweep's points): one
 # thread each, and FMI 3, which takes any RIS size
-PARALLEL_OPTIONS = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3}}
+PARALLEL_OPTIONS = {"batch": {"workers": 1}, "fmu": {"fmi_version": 3, "workers": 1}}
 
 
 def available_memory():
@@ -203,10 +203,10 @@ def simulate(scenario, modes=SCHEMES, engine="reference", lut=None, progress=Non
     progress : callable, optional
         Called as ``progress(done, total)`` as realizations complete.
     **options
-        Engine options: ``workers`` (batch: threads, default 2); ``fmi_version`` (fmu: 2 or 3,
-        default 2), ``fmu`` (fmu: an FMU file instead of the installed one) and ``plant`` (fmu:
-        'kernel', the default, or 'blocks'); ``localizer`` (ssp: 'replay', the default, or
-        'live').
+        Engine options: ``workers`` (batch and fmu: threads, default 2); ``fmi_version`` (fmu:
+        2 or 3, default 2), ``fmu`` (fmu: an FMU file instead of the installed one) and
+        ``plant`` (fmu: 'kernel', the default, or 'blocks'); ``localizer`` (ssp: 'replay', the
+        default, or 'live').
 
     Returns
     -------

@@ -15,11 +15,14 @@ call, which cost several times the controller's own work at 30 x 30. Inputs keep
 between steps (FMI 2 and 3), so a fix is set only when it changed.
 """
 
+import contextvars
 import os
 import shutil
 import sys
 import tempfile
+import threading
 import weakref
+from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint32, c_void_p
 
@@ -35,7 +38,7 @@ from ...controller.fmu import FMI2_K, FMI2_M, FMI2_N, fmu_path
 from ...controller.kalman import OPTION_NAMES, current_options
 from ...controller.lut import PhaseLUT
 from ...controller.observer import MODE_NUMBERS
-from ...physics.checks import check_choice
+from ...physics.checks import check_choice, check_count
 from ...plant.blocks import Block
 from ..realization import draw_ues, realization_seeds
 from .batch import KernelRangeError, KernelPlant
@@ -70,6 +73,11 @@ _FMI2_LOGS = weakref.WeakValueDictionary()
 _FMI2_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_fmi2_message)
 _FMI2_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FMI2_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+# fmpy loads an FMU's library from inside its binaries folder: it changes the process's working
+# directory and back, so instances are made one at a time (the fmu engine's threads)
+_LIBRARY_LOAD = threading.Lock()
 
 
 class FMULog:
@@ -138,8 +146,10 @@ class ControllerFMU:
         self.model = model
         self.fmi3 = model.fmiVersion.startswith("3")
         cls = FMU3Slave if self.fmi3 else FMU2Slave
-        self.fmu = cls(guid=model.guid, unzipDirectory=unzipdir,
-                       modelIdentifier=model.coSimulation.modelIdentifier, instanceName=name)
+        with _LIBRARY_LOAD:
+            self.fmu = cls(guid=model.guid, unzipDirectory=unzipdir,
+                           modelIdentifier=model.coSimulation.modelIdentifier,
+                           instanceName=name)
         self._vars = {v.name: v for v in model.modelVariables}
         self.size = int(parameters.get("M", 30)) * int(parameters.get("N", 30))
         self.K = int(parameters.get("K", 1))
@@ -345,11 +355,14 @@ class FMUEngine:
         The plant in C around the FMU steps (:mod:`.fmu_loop`) or the block loop; the result's
         ``extra["plant"]`` says which ran ('blocks' also where positions leave the kernel's
         exact phase range).
+    workers : int
+        Threads over realizations with the plant in C (default 2).
     """
 
     name = "fmu"
 
-    def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None, plant="kernel"):
+    def __init__(self, scenario, modes, lut, fmi_version=2, fmu=None, plant="kernel",
+                 workers=2):
         self.scenario, self.modes, self.lut = scenario, modes, lut
         cfg = scenario.config
         if fmi_version == 2 and (cfg.M, cfg.N) != (FMI2_M, FMI2_N):
@@ -365,6 +378,7 @@ class FMUEngine:
             m: "fmu" if m in offered else "python" for m in modes if m != "ideal"}}
         self.kalman = current_options()      # the Kalman options in force when the run starts
         self.extra["plant"] = check_choice("plant", plant, ("kernel", "blocks"))
+        self.workers = check_count("workers", workers)
         if plant == "kernel":
             self._plant = KernelPlant(cfg, lut if lut is not None else PhaseLUT.default())
         if "adaptive" in modes and self.extra["engines"]["adaptive"] == "fmu":
@@ -426,11 +440,23 @@ class FMUEngine:
             for inst in instances:
                 inst.close()
 
+    def _realization(self, r, seeds, new_instance):
+        """Realization r (its ``seeds``): with the plant in C where it can run, else in the
+        block loop."""
+        if self.extra["plant"] == "kernel":
+            realization = self._kernel_run(seeds, new_instance)
+            if realization is not None:
+                return realization
+        return self._block_run(r, new_instance)
+
     def realizations(self):
-        """Yield (r, :class:`Realization`) for every realization, in order."""
+        """Yield (r, :class:`Realization`) for every realization, in order. With the plant in
+        C, ``workers`` threads run realizations side by side, each with its own FMU instances
+        (the FMU keeps no global state; the kernel and the FMU's C steps release the GIL)."""
         cfg = self.scenario.config
         log = FMULog()
         unzipdir = tempfile.mkdtemp(prefix="ris-fmu-")
+        pool = None
         try:
             extract(str(self.path), unzipdir)
             lut_file = {}
@@ -439,15 +465,19 @@ class FMUEngine:
                 self.lut.save(path, "the run's LUT")
                 lut_file = {"lut_file": path}
             new_instance = partial(self._instance, unzipdir, log, lut_file=lut_file)
-            for r, seeds in enumerate(realization_seeds(cfg)):
+            runs = [partial(self._realization, r, seeds, new_instance)
+                    for r, seeds in enumerate(realization_seeds(cfg))]
+            if self.workers > 1 and self.extra["plant"] == "kernel" and len(runs) > 1:
+                pool = ThreadPoolExecutor(max_workers=self.workers)
+                # each in a copy of the caller's context (e.g. kalman.options)
+                runs = [pool.submit(contextvars.copy_context().run, run).result for run in runs]
+            for r, run in enumerate(runs):
                 try:
-                    realization = None
-                    if self.extra["plant"] == "kernel":
-                        realization = self._kernel_run(seeds, new_instance)
-                    if realization is None:
-                        realization = self._block_run(r, new_instance)
+                    realization = run()
                 except FMICallException as exc:
                     raise log.refusal(exc) from None
                 yield r, realization
         finally:
+            if pool is not None:
+                pool.shutdown(cancel_futures=True)
             shutil.rmtree(unzipdir, ignore_errors=True)

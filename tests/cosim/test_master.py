@@ -3,6 +3,7 @@ reference engine, for every mode; modes an FMU lacks run in the Python controlle
 loop."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -272,3 +273,24 @@ def test_an_fmu_that_is_not_a_controller_is_refused_clearly():
         pytest.skip(str(exc))
     with pytest.raises(ValueError, match="no parameter 'mode'"):
         simulate(load_scenario("ue1", duration=0.05), MODES, "fmu", fmu=other)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_realizations_on_threads_equal_one_after_the_other(fmi, tmp_path, monkeypatch):
+    """workers = 2 (the default) runs realizations side by side, each with its own instances:
+    the same powers and predictions bit for bit as workers = 1, and the process's working
+    directory (which fmpy changes while it loads an FMU) is where it was; a refusal in a thread
+    is the same one-line error."""
+    _fmu_or_skip(fmi)
+    monkeypatch.chdir(tmp_path)
+    sc = load_scenario("ue1", duration=0.3, sigma_n=0.2, realizations=5, seed=8)
+    one = simulate(sc, MODES + ["kf-cv"], "fmu", fmi_version=fmi, workers=1)
+    two = simulate(sc, MODES + ["kf-cv"], "fmu", fmi_version=fmi)
+    for m in MODES + ["kf-cv"]:
+        np.testing.assert_array_equal(two.power_dbm[m], one.power_dbm[m])
+        np.testing.assert_array_equal(two.r_hat[m], one.r_hat[m])
+    assert os.getcwd() == str(tmp_path)
+    sc.config.r_tx = (2e6, 0.0, 0.0)
+    with pytest.raises(ValueError, match="refused the run: r_tx must have coordinates"):
+        simulate(sc, ["ops"], "fmu", fmi_version=fmi)
+    assert os.getcwd() == str(tmp_path)
