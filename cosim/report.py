@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controller.predictor import latest_fix
 from ..physics.constants import NOISE_DBM
 from .files import atomic_write, check_targets, published_together
 from .plots import plot_power, plot_trajectory
@@ -47,7 +48,7 @@ def write_summary(result, out_dir):
 def write_timeseries(result, out_dir):
     """time, true position, held fix, and each scheme's predicted position and power (first
     realisation)."""
-    idx = np.searchsorted(result.fix_t, result.t, side="right") - 1
+    idx = latest_fix(result.fix_t, result.t)
     columns = {"time_s": result.t}
     for i, axis in enumerate("xyz"):
         columns[f"p_{axis}_m"] = result.p[:, i]

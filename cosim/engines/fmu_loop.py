@@ -18,6 +18,7 @@ from ctypes import c_void_p
 
 import numpy as np
 
+from ...controller.predictor import latest_fix
 from ...plant.delay import delay_steps, delayed_index
 from ..realization import Realization
 from .batch import TrajectoryTerms
@@ -32,7 +33,7 @@ def fix_inputs(drawn):
     previous step's)."""
     ys, stamps = [], []
     for fix_t, fix_y in drawn.fixes:
-        held = np.searchsorted(fix_t, drawn.t, side="right") - 1   # the first fix is at t = 0
+        held = latest_fix(fix_t, drawn.t)       # >= 0: every localizer's first fix is at t = 0
         ys.append(fix_y[held])
         stamps.append(fix_t[held])
     rows = np.concatenate(ys + [np.stack(stamps, axis=1)], axis=1)

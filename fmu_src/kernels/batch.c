@@ -177,6 +177,19 @@ static RIS_INLINE uint64_t voltageHash(uint64_t key, int shift) {
     return (key * 0x9E3779B97F4A7C15ULL) >> shift;
 }
 
+/* The slot of the voltage *v: the one holding it, or the empty one where it would go. */
+static RIS_INLINE uint64_t voltageSlot(const VoltageTable *t, const double *voltages,
+                                      const double *v) {
+    uint64_t key, h;
+    memcpy(&key, v, sizeof key);
+    for (h = voltageHash(key, t->shift); t->slot[h] >= 0; h = (h + 1) & t->mask) {
+        if (memcmp(voltages + t->slot[h], v, sizeof(double)) == 0) {
+            break;
+        }
+    }
+    return h;
+}
+
 static int voltageTableInit(VoltageTable *t, long L, const double *voltages) {
     int bits = 1;
     long i;
@@ -191,14 +204,8 @@ static int voltageTableInit(VoltageTable *t, long L, const double *voltages) {
     }
     memset(t->slot, 0xff, sizeof(int32_t) << bits);
     for (i = 0; i < L; i++) {
-        uint64_t key, h;
-        memcpy(&key, voltages + i, sizeof key);
-        for (h = voltageHash(key, t->shift); t->slot[h] >= 0; h = (h + 1) & t->mask) {
-            if (memcmp(voltages + t->slot[h], voltages + i, sizeof(double)) == 0) {
-                break;      /* a repeated voltage: the first entry stands */
-            }
-        }
-        if (t->slot[h] < 0) {
+        uint64_t h = voltageSlot(t, voltages, voltages + i);
+        if (t->slot[h] < 0) {       /* a repeated voltage: the first entry stands */
             t->slot[h] = (int32_t)i;
         }
     }
@@ -212,18 +219,12 @@ static long voltageReflection(const VoltageTable *t, long C, const double *v,
                               const double *gamma_im, double *g_re, double *g_im) {
     long c, missing = 0;
     for (c = 0; c < C; c++) {
-        uint64_t key, h;
-        memcpy(&key, v + c, sizeof key);
-        for (h = voltageHash(key, t->shift); t->slot[h] >= 0; h = (h + 1) & t->mask) {
-            if (memcmp(voltages + t->slot[h], v + c, sizeof(double)) == 0) {
-                break;
-            }
-        }
-        if (t->slot[h] < 0) {
+        int32_t j = t->slot[voltageSlot(t, voltages, v + c)];
+        if (j < 0) {
             missing++;
         } else {
-            g_re[c] = gamma_re[t->slot[h]];
-            g_im[c] = gamma_im[t->slot[h]];
+            g_re[c] = gamma_re[j];
+            g_im[c] = gamma_im[j];
         }
     }
     return missing;
