@@ -211,6 +211,10 @@ def main(argv=None):
             if argv is None:    # the console command: what it imported lives as long as it
                 gc.freeze()     # does, so the collector need not walk it (~0.1 s of a run)
             getattr(commands, args.command.replace("-", "_"))(args)
+            sys.stdout.flush()      # a closed pipe fails here, not at interpreter exit
+    except BrokenPipeError:         # stdout piped into e.g. `head`, which has exited
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141                  # quietly, with the status of a process stopped by SIGPIPE
     except (UsageError, ValueError, FileNotFoundError) as exc:
         print(f"ris-cosim: error: {exc}", file=sys.stderr)
         return 2
@@ -228,9 +232,6 @@ def main(argv=None):
     except Terminated:
         print("ris-cosim: terminated", file=sys.stderr)
         return 143
-    except BrokenPipeError:         # output piped into e.g. `head`: stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0

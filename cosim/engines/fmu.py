@@ -329,14 +329,19 @@ def mode_numbers(var):
     return {name: number for name, number in MODE_NUMBERS.items() if low <= number <= high}
 
 
+# what the master sets and reads (FMI 2 scalars name[i] count as name)
+CONTROLLER_VARIABLES = ("mode", "t_d_hat", "y", "y_time", "r_hat", "V")
+
+
 def fmu_modes(model):
     """The prediction modes a controller FMU offers; ValueError for an FMU without the
-    ``mode`` parameter (not a controller FMU of this project)."""
-    mode = next((v for v in model.modelVariables if v.name == "mode"), None)
-    if mode is None:
-        raise ValueError(f"the FMU {model.modelName!r} has no parameter 'mode': it is not a "
-                         "controller FMU of this project")
-    return tuple(mode_numbers(mode))
+    controller's variables (another FMU, e.g. the plant's Localizer, which has a ``mode``)."""
+    stems = {v.name.split("[")[0]: v for v in model.modelVariables}
+    missing = [name for name in CONTROLLER_VARIABLES if name not in stems]
+    if missing:
+        raise ValueError(f"the FMU {model.modelName!r} has no variable {', '.join(missing)}: it "
+                         "is not a controller FMU of this project")
+    return tuple(mode_numbers(stems["mode"]))
 
 
 class FMUEngine:

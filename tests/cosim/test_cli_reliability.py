@@ -329,3 +329,24 @@ def test_sigterm_stops_the_run_cleanly(tmp_path):
     assert "Traceback" not in err
     assert list(tmp.iterdir()) == []
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("command", [["scenarios"], ["run", "ue1", "--duration", "0.2"]])
+def test_a_closed_stdout_pipe_stops_quietly(tmp_path, command):
+    """stdout into a pipe whose reader has gone (`ris-cosim scenarios | head -1` once head has
+    exited): no traceback, no error line, status 141 as for a process stopped by SIGPIPE; a
+    run's files are written before its summary is printed."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    out = tmp_path / "o"
+    extra = ["--out", str(out)] if command[0] == "run" else []
+    try:
+        proc = subprocess.run([sys.executable, "-m", "ris_predictive_control.cosim.cli",
+                               *command, *extra], stdout=write_end, stderr=subprocess.PIPE,
+                              text=True, timeout=120)
+    finally:
+        os.close(write_end)
+    assert proc.returncode == 141, proc.stderr
+    assert proc.stderr == ""
+    if extra:
+        assert (out / "summary.json").is_file()

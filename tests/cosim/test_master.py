@@ -263,15 +263,17 @@ def test_voltages_outside_the_lut_take_the_cell_model():
                                    rtol=1e-12)
 
 
-def test_an_fmu_that_is_not_a_controller_is_refused_clearly():
-    """simulate(..., fmu=...) with another FMU (here the plant's UETrajectory): a ValueError that
-    says why, before anything runs."""
+@pytest.mark.parametrize("name, lacks", [("UETrajectory", "mode, t_d_hat, y, y_time, r_hat, V"),
+                                         ("Localizer", "t_d_hat, r_hat, V")])
+def test_an_fmu_that_is_not_a_controller_is_refused_clearly(name, lacks):
+    """simulate(..., fmu=...) with another FMU (the plant's UETrajectory; its Localizer, which
+    has a ``mode`` and y): a ValueError that names what it lacks, before anything runs."""
     from ris_predictive_control.plant.fmu import plant_fmu_path
     try:
-        other = plant_fmu_path("UETrajectory", 2)
+        other = plant_fmu_path(name, 2)
     except FileNotFoundError as exc:
         pytest.skip(str(exc))
-    with pytest.raises(ValueError, match="no parameter 'mode'"):
+    with pytest.raises(ValueError, match=f"has no variable {lacks}: it is not a controller"):
         simulate(load_scenario("ue1", duration=0.05), MODES, "fmu", fmu=other)
 
 
