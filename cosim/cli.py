@@ -16,6 +16,7 @@ import argparse
 import gc
 import importlib
 import os
+import select
 import signal
 import sys
 import warnings
@@ -190,6 +191,20 @@ def _on_sigterm(main_pid):
     return handler
 
 
+def _stdout_reader_gone():
+    """True when stdout is a pipe whose reader has exited (poll's POLLERR on its write end);
+    where poll is missing (Windows), a broken pipe is taken to be stdout's."""
+    if not hasattr(select, "poll"):
+        return True
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError):       # stdout replaced by an object without a descriptor
+        return False
+    poller = select.poll()
+    poller.register(fd, select.POLLOUT)
+    return any(events & select.POLLERR for _, events in poller.poll(0))
+
+
 def _warning_printer(default):
     def show(message, category, filename, lineno, file=None, line=None):
         if category.__name__ == "RunWarning":      # ours: one line; others as Python shows them
@@ -197,6 +212,12 @@ def _warning_printer(default):
         else:
             default(message, category, filename, lineno, file, line)
     return show
+
+
+def _os_error(exc):
+    where = f" ({exc.filename})" if exc.filename else ""
+    print(f"ris-cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
+    return 2
 
 
 def main(argv=None):
@@ -212,16 +233,18 @@ def main(argv=None):
                 gc.freeze()     # does, so the collector need not walk it (~0.1 s of a run)
             getattr(commands, args.command.replace("-", "_"))(args)
             sys.stdout.flush()      # a closed pipe fails here, not at interpreter exit
-    except BrokenPipeError:         # stdout piped into e.g. `head`, which has exited
+    except BrokenPipeError as exc:
+        if not _stdout_reader_gone():   # another pipe's: an error like any OSError
+            return _os_error(exc)
+        # stdout piped into e.g. `head`, which has exited: stop quietly, with the status of a
+        # process stopped by SIGPIPE
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141                  # quietly, with the status of a process stopped by SIGPIPE
+        return 141
     except (UsageError, ValueError, FileNotFoundError) as exc:
         print(f"ris-cosim: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:            # the machine's, not the input's: a full disk, a lost mount
-        where = f" ({exc.filename})" if exc.filename else ""
-        print(f"ris-cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
-        return 2
+        return _os_error(exc)
     except MemoryError:
         print("ris-cosim: error: out of memory; shorten the run or use fewer realisations",
               file=sys.stderr)

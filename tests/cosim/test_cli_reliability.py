@@ -350,3 +350,17 @@ def test_a_closed_stdout_pipe_stops_quietly(tmp_path, command):
     assert proc.stderr == ""
     if extra:
         assert (out / "summary.json").is_file()
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_an_error(monkeypatch, capfd):
+    """A BrokenPipeError while stdout is fine (another pipe's, e.g. a worker's) is not a closed
+    stdout: the usual one-line error and status 2, not the quiet stop."""
+    from ris_predictive_control.cosim import commands
+
+    def broken(args):
+        raise BrokenPipeError(32, "Broken pipe")
+    monkeypatch.setattr(commands, "scenarios", broken)
+    assert main(["scenarios"]) == 2
+    out, err = capfd.readouterr()
+    assert out == ""
+    assert err == "ris-cosim: error: Broken pipe\n"
